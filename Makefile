@@ -19,11 +19,13 @@ test: install
 
 # The user's loop on the sample lateral study: estimate + fit, diagnose, refit with
 # the suggested effect, report; the objective before and after is printed.
+# DEMO_OUT is the folder of the store, suggested config and report (make demo DEMO_OUT=/tmp/d).
+DEMO_OUT ?= results
 demo: install
-	$(VENV)/bin/seatfit run configs/demo.yaml --quiet
-	$(VENV)/bin/seatfit diagnose configs/demo.yaml --write-config results/demo-suggested.yaml
-	$(VENV)/bin/seatfit fit results/demo-suggested.yaml --quiet
-	$(VENV)/bin/seatfit report results/demo-suggested.yaml --out results/demo-report
+	$(VENV)/bin/seatfit run configs/demo.yaml --out $(DEMO_OUT)/demo.h5 --quiet
+	$(VENV)/bin/seatfit diagnose configs/demo.yaml --store $(DEMO_OUT)/demo.h5 --write-config $(DEMO_OUT)/demo-suggested.yaml
+	$(VENV)/bin/seatfit fit $(DEMO_OUT)/demo-suggested.yaml --quiet
+	$(VENV)/bin/seatfit report $(DEMO_OUT)/demo-suggested.yaml --out $(DEMO_OUT)/demo-report
 
 bench: install
 	for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done

@@ -93,31 +93,60 @@ def fit(config, models, optimizer, seed, store, add_effects, jobs, scheduler, as
 @main.command()
 @click.argument("config", type=click.Path(dir_okay=False))
 @click.option("--model", "models", help="Model name(s), as for 'seatfit fit'.")
+@click.option("--out", type=click.Path(dir_okay=False), help="Results store (default: the config's output).")
 @click.option("--force", is_flag=True, help="Replace a store that belongs to another study.")
 @click.option("--json", "as_json", is_flag=True, help="Print the fit results as JSON.")
 @stage_command
-def run(config, models, force, as_json, quiet):
+def run(config, models, out, force, as_json, quiet):
     """Estimate, then fit: the whole pipeline from raw logs."""
-    summary = pipeline.estimate(config, force=force, argv=sys.argv)
+    def check(spectra):         # a bad fit config fails before the store is written
+        pipeline.plan_fits(config, models, store=out, spectra=spectra)
+    summary = pipeline.estimate(config, out=out, force=force, argv=sys.argv, check=check)
     for warning in summary.pop("warnings"):
         click.echo(f"warning: {warning}", err=True)
     if not (quiet or as_json):
         click.echo(f"estimated {sum(len(q) for q in summary['sessions'].values())} FRFs "
                    f"into {summary['store']}")
-    _print_fits(pipeline.fit(config, models=models, argv=sys.argv,
+    _print_fits(pipeline.fit(config, models=models, store=out, argv=sys.argv,
                              progress=not (quiet or as_json)), as_json, quiet)
 
 
 @main.command()
 @click.argument("config", type=click.Path(dir_okay=False))
 @click.option("--fit", "fit_id", help="Diagnose the run of this fit (default: the latest).")
+@click.option("--model", help="Impact studies: the contact law to start from, e.g. MS or HC+damping "
+                              "(default: the first of impact.laws).")
 @click.option("--store", type=click.Path(dir_okay=False), help="Results store (default: the config's output).")
 @click.option("--write-config", type=click.Path(dir_okay=False),
-              help="Write the study config with the top significant effect added.")
+              help="Write the study config with the top significant effect added "
+                   "(impact studies: impact.laws set to the error ladder).")
 @click.option("--json", "as_json", is_flag=True, help="Print the diagnosis as JSON.")
 @stage_command
-def diagnose(config, fit_id, store, write_config, as_json, quiet):
-    """Where the model fails, which physical effect is missing, and what adding it gains."""
+def diagnose(config, fit_id, model, store, write_config, as_json, quiet):
+    """Where the model fails, which physical effect is missing, and what adding it gains.
+
+    On an impact study: from the contact law, the effects (damping, hertz_exponent,
+    two_phase) rung by rung, fitted to every participant's mean curve; the error ladder.
+    """
+    from .impact.diagnose import format_diagnosis, is_impact_study, run_diagnose
+    if is_impact_study(config):
+        if fit_id is not None:
+            raise click.UsageError("--fit names a vibration fit; an impact study has none")
+
+        def impact_progress(rung, i, n, spec):
+            if not (quiet or as_json):
+                click.echo(f"  rung {rung}, trying {i + 1}/{n}: {spec}", err=True)
+        out = run_diagnose(config, model=model, store=store, write_config=write_config,
+                           argv=sys.argv, progress=impact_progress)
+        if not quiet or as_json:
+            click.echo(json.dumps(out, indent=2) if as_json else format_diagnosis(out))
+        if write_config and not (quiet or as_json):
+            click.echo(f"wrote {write_config}")
+        return
+    if model is not None:
+        raise click.UsageError("--model applies to impact studies only; a vibration diagnosis "
+                               "starts from the fit (--fit)")
+
     def progress(i, n, cand):
         if not (quiet or as_json):
             click.echo(f"  trying {i + 1}/{n}: {cand.name} at {cand.at}", err=True)

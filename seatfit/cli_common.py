@@ -15,15 +15,14 @@ import click
 from .errors import SeatfitError
 
 
-def stage_command(fn):
-    """Add --quiet/--verbose and turn SeatfitError into a one-line error, exit 1."""
+def one_line_errors(fn):
+    """Add --verbose and turn SeatfitError (and OSError) into a one-line error, exit 1."""
 
     @click.option("--verbose", is_flag=True, help="Show the full traceback on errors.")
-    @click.option("--quiet", is_flag=True, help="Print nothing but errors (and --json output).")
     @functools.wraps(fn)
-    def wrapper(*args, verbose: bool, quiet: bool, **kwargs):
+    def wrapper(*args, verbose: bool, **kwargs):
         try:
-            return fn(*args, quiet=quiet, **kwargs)
+            return fn(*args, **kwargs)
         except SeatfitError as exc:
             if verbose:
                 traceback.print_exc()
@@ -36,3 +35,10 @@ def stage_command(fn):
             sys.exit(1)
 
     return wrapper
+
+
+def stage_command(fn):
+    """Add --quiet/--verbose and turn SeatfitError into a one-line error, exit 1."""
+    return one_line_errors(
+        click.option("--quiet", is_flag=True,
+                     help="Print nothing but errors (and --json output).")(fn))

@@ -13,6 +13,7 @@ import math
 import click
 import numpy as np
 
+from seatfit.cli_common import one_line_errors
 from seatfit.models.mechanism import build
 from seatfit.models.spec import catalog_names, load_model
 
@@ -87,6 +88,7 @@ def list_command(as_json: bool) -> None:
 @click.option("--freq", callback=_parse_freq, metavar="START:STOP:STEP",
               help="Print the frequency responses at these frequencies (Hz).")
 @click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
+@one_line_errors
 def show_command(model, values, modes, uncoupled, matrices, freq, as_json) -> None:
     """Show MODEL (a catalog name, alias or path to a model YAML)."""
     spec = load_model(model)

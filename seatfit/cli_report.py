@@ -49,7 +49,10 @@ def report_command(config, fit_ids, all_fits, out, formats, store, as_json, quie
         return
     if quiet:
         return
-    click.echo(f"reported {len(written['fits'])} fits: {', '.join(written['fits'])}")
+    if written["fits"]:
+        click.echo(f"reported {len(written['fits'])} fits: {', '.join(written['fits'])}")
+    if written["impact"]:
+        click.echo("reported the pelvis-impact results")
     for key in ("markdown", "html"):
         if written[key]:
             click.echo(f"wrote {written[key]}")

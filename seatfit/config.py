@@ -616,3 +616,24 @@ def _fit(c: _Collector, raw, estimate: EstimateSpec) -> FitSection:
                       weights or "none", optimizer or defaults.optimizer,
                       dict(c.mapping("fit.options", raw.get("options") or {})),
                       seed if seed is not None else 1, per or "session", tuple(map(str, models)))
+
+
+def rerooted(cfg: StudyConfig, path: Path, store: Path | None = None) -> dict:
+    """The config as raw YAML data, for writing a new config at ``path``: every file it
+    names (output, session logs, participants tables, a model file) re-rooted relative to
+    ``path``'s folder; the output is ``store`` when given."""
+    raw = yaml.safe_load(cfg.text)
+    rel = lambda p: os.path.relpath(cfg.path.parent / p, Path(path).parent)  # noqa: E731
+    raw["output"] = rel(os.path.abspath(store) if store is not None else raw["output"])
+    for s in raw.get("sessions", []):
+        for log in s.get("logs", {}).values():
+            if isinstance(log, dict):
+                log["path"] = rel(log["path"])
+    for q in (raw.get("estimate") or {}).get("quantities", []):
+        if isinstance(q, dict) and "participants" in q:
+            q["participants"] = rel(q["participants"])
+    model = raw.get("model")
+    name = model.get("name") if isinstance(model, dict) else None
+    if isinstance(name, str) and (name.endswith((".yaml", ".yml")) or "/" in name):
+        model["name"] = rel(name)
+    return raw

@@ -12,14 +12,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import QuantitySpec, SessionSpec, StudyConfig, TargetSpec, load_config
+from .config import QuantitySpec, SessionSpec, StudyConfig, TargetSpec, load_config, rerooted
 from .errors import ConfigError, DataError, FitError, StoreError
 from .io.logs import Log, common_clock, make_channel, read_log, si_units
 from .io.store import check_store, read_group, transaction, write_provenance, write_tree
 from .spectral.frf import FRF, frfs_from_tree, noverlap_for, nperseg_for
 from .spectral.quality import check_apparent_mass, warnings_for
 from .spectral.quantities import Settings, estimate_quantity
-from .cohort.engine import fit_jobs_from_config
+from .cohort.engine import fit_jobs_from_config, plan_jobs
 from .fit.runner import FitResult, result_from_tree, result_tree, summary
 from .diagnose.run import diagnose as run_diagnosis
 from .diagnose.residuals import nonstationary
@@ -151,13 +151,20 @@ def _summary(frf: FRF, attrs: dict) -> dict:
 
 
 def estimate(config_path: str | Path, out: str | Path | None = None, force: bool = False,
-             argv: list[str] | None = None) -> dict:
-    """Raw logs -> /spectra of the store. Returns the summary the CLI prints."""
+             argv: list[str] | None = None, check=None) -> dict:
+    """Raw logs -> /spectra of the store. Returns the summary the CLI prints.
+
+    ``check`` (optional) is called with the new spectra, {session: {quantity: FRF}},
+    before anything is written: 'seatfit run' plans its fits there, so a bad fit
+    config fails before the store is created or changed.
+    """
     cfg = load_config(config_path)
     store = Path(out) if out is not None else cfg.output
     if store.exists():
         check_store(store)          # fail before the work, not after it
     results, inputs = compute_spectra(cfg)
+    if check is not None:
+        check({sid: {q: frf for q, (frf, _, _) in qs.items()} for sid, qs in results.items()})
     with transaction(store, study=cfg.study, config_text=cfg.text, replace=("spectra",),
                      force=force) as f:
         root = f.create_group("spectra")
@@ -174,6 +181,12 @@ def estimate(config_path: str | Path, out: str | Path | None = None, force: bool
                          for sid, qs in results.items()},
             "warnings": [w for qs in results.values() for _, attrs, _ in qs.values()
                          for w in attrs["warnings"]]}
+
+
+def plan_fits(config_path: str | Path, models: str | None = None,
+              store: str | Path | None = None, spectra: dict | None = None) -> None:
+    """Plan the fits of 'seatfit fit' without running them: every config error raises."""
+    plan_jobs(config_path, models, store=store, spectra=spectra)
 
 
 def read_spectra(store: str | Path) -> dict[str, dict[str, FRF]]:
@@ -205,21 +218,28 @@ def fit(config_path: str | Path, models: str | None = None, optimizer: str | Non
     run = fit_jobs_from_config(config_path, models, optimizer, seed, store, add_effects,
                                jobs=jobs, scheduler=scheduler,
                                progress=True if progress else None)
-    cfg, store, seed, results = run.cfg, run.store, run.seed, run.results
+    ids = write_run(run, argv)
+    if run.failures:
+        kept = f"; the other {len(run.results)} are in {run.store}" if run.results else ""
+        raise FitError(run.failure_message() + kept)
+    return [summary(r, fit_id) for fit_id, r in zip(ids, run.results)]
+
+
+def write_run(run, argv: list[str] | None = None) -> list[str]:
+    """The finished fits of a cohort run -> /fits/<fit_id>, in one transaction (the one
+    writer: every finished fit lands, whatever failed). Returns the new fit ids."""
+    cfg, store, results = run.cfg, run.store, run.results
     first = len(_existing_fits(store)) + 1
     ids = [f"{first + i:03d}-{r.model}-{r.unit}" for i, r in enumerate(results)]
-    if results:             # one writer: every finished fit lands, whatever failed
+    if results:
         with transaction(store, study=cfg.study, config_text=cfg.text) as f:
             group = f.require_group("fits")
             for fit_id, r in zip(ids, results):
                 write_tree(group.create_group(fit_id), result_tree(r, fit_id))
                 group[fit_id].attrs["run"] = f"fit-{first:03d}"
                 group[fit_id].attrs["targets"] = ",".join(sorted(r.gof))
-            write_provenance(f, "fit", [cfg.path], seed, argv)
-    if run.failures:
-        kept = f"; the other {len(results)} are in {store}" if results else ""
-        raise FitError(run.failure_message() + kept)
-    return [summary(r, fit_id) for fit_id, r in zip(ids, results)]
+            write_provenance(f, "fit", [cfg.path], run.seed, argv)
+    return ids
 
 
 def read_halves(store: str | Path) -> dict:
@@ -253,22 +273,12 @@ def _run_of(fit_id: str, store: Path) -> str:
         return str(f[f"fits/{fit_id}"].attrs.get("run", fit_id))
 
 
-def _config_with_effect(cfg: StudyConfig, entry: dict, path: Path) -> str:
-    """The study config YAML with ``entry`` appended to model.effects, paths re-rooted."""
-    import os
+def _config_with_effect(cfg: StudyConfig, entry: dict, path: Path, store: Path) -> str:
+    """The study config YAML with ``entry`` appended to model.effects, paths re-rooted;
+    its output is ``store``, the store diagnosed (``--store`` or the config's output)."""
     import yaml
-    raw = yaml.safe_load(cfg.text)
-    rel = lambda p: os.path.relpath(cfg.path.parent / p, path.parent)  # noqa: E731
-    raw["output"] = rel(raw["output"])
-    for s in raw.get("sessions", []):
-        for log in s.get("logs", {}).values():
-            if isinstance(log, dict):
-                log["path"] = rel(log["path"])
-    model = raw.setdefault("model", {}) or {}
-    raw["model"] = model
-    name = model.get("name")
-    if isinstance(name, str) and (name.endswith((".yaml", ".yml")) or "/" in name):
-        model["name"] = rel(name)
+    raw = rerooted(cfg, path, store)
+    model = raw["model"] = raw.get("model") or {}
     model["effects"] = [*(model.get("effects") or []), entry]
     header = f"# {cfg.study}: written by 'seatfit diagnose' with the effect {entry['effect']} added\n"
     return header + yaml.safe_dump(raw, sort_keys=False)
@@ -299,7 +309,7 @@ def diagnose(config_path: str | Path, fit_id: str | None = None, store: str | Pa
                            "the model explains the data within their random error")
         top = next(c for c in result.suggestions if c.name == significant[0]["effect"]
                    and c.at == significant[0]["at"])
-        text = _config_with_effect(cfg, config_entry(top), Path(write_config))
+        text = _config_with_effect(cfg, config_entry(top), Path(write_config), store)
     first = len(fits) + 1
     ids = [f"{first + i:03d}-{r.model}-{r.unit}" for i, r in enumerate(result.new_fits)]
     with transaction(store, study=cfg.study, config_text=cfg.text) as f:

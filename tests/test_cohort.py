@@ -1,6 +1,7 @@
 """Cohorts: the sample cohort's trend and outlier are found; the engines agree bit for bit."""
 
 import dataclasses
+import re
 import sys
 from pathlib import Path
 
@@ -146,22 +147,6 @@ def test_stiffness_reduction_cases_shift_the_resonance(cohort):
         stats.sensitivity_cases(model, rows_of(run), {"bad": ["k9"]}, freq_hz=freq)
 
 
-def test_the_report_section_names_the_outlier_and_the_trend(cohort):
-    run, spectra, _ = cohort
-    model = build(load_model("lateral-3dof-B"))
-    s = stats.cohort_statistics(run.cfg.sessions, spectra, run.results, quantity="am",
-                                model=model, cases={"case 1": ["k1", "k2"]})
-    text = stats.markdown(s)
-    assert "12 subjects × 3 magnitudes" in text
-    assert "**s07-e2**" in text and "kept (config does not exclude)" in text
-    k1_line = next(line for line in text.splitlines() if line.startswith("| k1 |")
-                   and "Friedman" not in line and "↓" in line)
-    assert k1_line.count("*") >= 3
-    assert "Stiffness-reduction cases at 0.3" in text
-    import json
-    json.dumps(s)                                   # JSON-able as it is
-
-
 def test_robust_z_and_distance_helpers():
     z = stats.robust_z(np.array([1.0, 1.1, 0.9, 1.0, 5.0]))
     assert z[-1] > 3.5 and abs(z[0]) < 1
@@ -241,23 +226,119 @@ def test_bad_engine_arguments_fail_before_any_work(cohort):
         plan_jobs(run.cfg.path, optimizer="hom2")
 
 
-def test_the_report_reads_its_cohort_options_from_the_config(tmp_path, cohort):
+# --- the report shows the statistics ---------------------------------------------------
+
+def _config_with(run, folder, **sections):
+    """The cohort's config (same store) with ``sections`` replaced."""
     import yaml
-    from seatfit.config import load_config
-    run, spectra, _ = cohort
     raw = yaml.safe_load(run.cfg.text)
     raw["output"] = str(run.cfg.output)
-    raw["report"] = {"cohort": {"exclude_outliers": True, "cases": {"legs": ["k1"]}}}
-    path = tmp_path / "study.yaml"
+    raw.update(sections)
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "study.yaml"
     path.write_text(yaml.safe_dump(raw))
-    cfg = load_config(path)
-    s, text = stats.cohort_section(cfg, spectra, run.results,
-                                   model=build(load_model("lateral-3dof-B")))
-    assert s["quantity"] == "am" and s["excluded"] == ["s07-e2"] and "excluded" in text
-    assert set(s["sensitivity_cases"]["0.3"]["cases"]) == {"legs"}
-    raw["report"] = {"cohort": {"exclude_outlier": True}}
-    path.write_text(yaml.safe_dump(raw))
-    with pytest.raises(ConfigError, match="report.cohort.exclude_outlier: unknown key"):
-        stats.cohort_section(load_config(path), spectra, run.results)
-    # one subject is no cohort
-    assert stats.cohort_section(cfg, spectra, run.results[:3]) is None
+    return path
+
+
+@pytest.fixture(scope="module")
+def cohort_report(cohort, tmp_path_factory):
+    """The cohort's per-session fits written to its store, plus per: mean fits of the
+    same model, and the Markdown report with a stiffness-reduction case."""
+    from seatfit.pipeline import fit, write_run
+    from seatfit.report.stage import report
+    from test_report_helpers import md_tables
+    run, _, truth = cohort
+    write_run(run)
+    folder = tmp_path_factory.mktemp("cohort-report")
+    fit(_config_with(run, folder / "mean", fit={**_fit_section(run), "per": "mean"}))
+    path = _config_with(run, folder, report={"formats": ["md"], "fit_sections": False,
+                                             "cohort": {"cases": {"legs": ["k2"]}}})
+    written = report(path, out=folder / "report")
+    text = open(written["markdown"], encoding="utf-8").read()
+    return {"path": path, "text": text, "tables": md_tables(text), "truth": truth, "run": run}
+
+
+def _fit_section(run):
+    import yaml
+    return yaml.safe_load(run.cfg.text)["fit"]
+
+
+def _table(made, h3, h2="Cohort statistics: lateral-3dof-B base (qe_complex)"):
+    found = [t for t in made["tables"] if t["h2"] == h2 and t["h3"] == h3]
+    assert len(found) == 1, (h2, h3, [(t["h2"], t["h3"]) for t in made["tables"]])
+    return found[0]
+
+
+def test_the_report_lists_the_planted_outlier_and_no_other(cohort_report):
+    t = _table(cohort_report, "Outlier sessions")
+    assert [r[0] for r in t["rows"]] == [cohort_report["truth"]["outlier"]]
+    row = dict(zip(t["header"], t["rows"][0]))
+    assert row["statistics"] == "kept" and float(row["robust z"]) > stats.OUTLIER_Z
+
+
+def test_the_report_shows_the_k1_trend_with_its_direction_and_size(cohort_report):
+    """Truth: k1 falls 10 % per magnitude step, so -10 %, -19 %, -10 % between pairs."""
+    t = _table(cohort_report, "Effect of magnitude")
+    k1 = dict(zip(t["header"], next(r for r in t["rows"] if r[0] == "k1")))
+    step = cohort_report["truth"]["trend"]["per_step"]
+    expected = {"0.3→0.98": -step, "0.3→1.92": (1 - step) ** 2 - 1, "0.98→1.92": -step}
+    for pair, change in expected.items():
+        cell = k1[f"{pair} change (%)"]
+        assert cell.startswith("↓") and cell.endswith("*"), cell
+        assert float(cell.split()[1]) == pytest.approx(100 * change, abs=4.0)
+        assert float(k1[f"{pair} p"]) < 0.05
+    assert float(k1["Friedman p"]) < 0.05
+    # a parameter without a trend is not significant at every pair
+    k2 = next(r for r in t["rows"] if r[0] == "k2")
+    assert sum(c.endswith("*") for c in k2[2:5]) < 3
+
+
+def test_the_report_compares_across_with_the_fit_of_the_mean(cohort_report):
+    t = _table(cohort_report, "Across vs mean")
+    k1 = dict(zip(t["header"], next(r for r in t["rows"] if r[0] == "k1")))
+    rows = stats.parameter_rows(cohort_report["run"].results, cohort_report["run"].cfg.sessions)
+    for mag in ("0.3", "0.98", "1.92"):
+        across = np.mean([r["params"]["k1"] for r in rows if f"{r['magnitude']:g}" == mag])
+        assert float(k1[f"across {mag}"]) == pytest.approx(across, rel=1e-5)
+        # the fit of the mean FRF lands near the average of the fits (the y study's Table 8)
+        assert abs(float(k1[f"diff (%) {mag}"])) < 10
+
+
+def test_the_report_shows_the_stiffness_reduction_case(cohort_report):
+    t = _table(cohort_report, "Stiffness-reduction cases at 0.3 m/s²")
+    row = dict(zip(t["header"], t["rows"][0]))
+    assert row["case"] == "legs" and row["parameters"] == "k2" and row["n"] == "12"
+    # a softer spring: the principal resonance falls, significantly across the subjects
+    assert float(row["shift (Hz)"]) < -0.05 and row["p < 0.05"] == "yes"
+
+
+def test_excluding_outliers_marks_them_and_leaves_them_out_of_the_statistics(cohort_report, tmp_path):
+    from seatfit.report.stage import report
+    from test_report_helpers import md_tables
+    run, outlier = cohort_report["run"], cohort_report["truth"]["outlier"]
+    path = _config_with(run, tmp_path, report={"formats": ["md"], "fit_sections": False,
+                                               "cohort": {"exclude_outliers": True}})
+    tables = md_tables(open(report(path, out=tmp_path / "r")["markdown"], encoding="utf-8").read())
+    across = next(t for t in tables if t["h2"] == "Parameters across sessions"
+                  and t["h3"].endswith("magnitude 0.98 m/s² rms"))
+    rows = {r[0]: r for r in across["rows"]}
+    assert rows[outlier][1].endswith("(excluded)")
+    k1 = across["header"].index(next(h for h in across["header"] if h.startswith("k1 ")))
+    kept = [float(r[k1]) for sid, r in rows.items() if sid.endswith("-e2") and sid != outlier]
+    assert len(kept) == 11
+    assert float(rows["Mean"][k1]) == pytest.approx(np.mean(kept), rel=1e-5)
+    outliers = next(t for t in tables if t["h3"] == "Outlier sessions")
+    assert outliers["rows"][0][4] == "excluded"
+
+
+def test_bad_cohort_options_are_one_line_errors(cohort_report, tmp_path):
+    from seatfit.report.stage import report
+    run = cohort_report["run"]
+    for cohort, message in (({"exclude_outlier": True}, "report.cohort.exclude_outlier: unknown key"),
+                            ({"quantity": "amm"}, "report.cohort.quantity: 'amm'"),
+                            ({"factor": 1.5}, "report.cohort.factor"),
+                            ({"cases": {"x": ["k9"]}}, "k9")):
+        path = _config_with(run, tmp_path, report={"formats": ["md"], "fit_sections": False,
+                                                   "cohort": cohort})
+        with pytest.raises(ConfigError, match=re.escape(message)):
+            report(path, out=tmp_path / "r")

@@ -35,22 +35,7 @@ def test_catalog_model_names_are_not_paths(study):
     assert cfg.model.name == "lateral-3dof-B"
 
 
-@pytest.mark.parametrize("model,fit,message", [
-    (None, {"targets": ["amm"]}, "fit.targets[0]: 'amm' names no quantity in estimate.quantities (did you mean 'am'?)"),
-    (None, {"optimiser": "hom"}, "fit.optimiser: unknown key (did you mean 'optimizer'?)"),
-    (None, {"per": "subject"}, "fit.per: 'subject' is not one of session, mean, joint"),
-    (None, {"seed": -3}, "fit.seed: must be >= 0"),
-    (None, {"seed": 1.5}, "fit.seed: must be a whole number"),
-    (None, {"weights": "inverse"}, "fit.weights: 'inverse' is not one of none, random_error, inverse_variance"),
-    ({"bounds": {"k1": [5e4, 1e3]}}, None, "model.bounds.k1: needs low < high"),
-    ({"fixed": {"k1": "stiff"}}, None, "model.fixed.k1: must be a number"),
-    ({"effects": "link"}, None, "model.effects: must be a list of mappings"),
-    ({"nme": "x"}, None, "model.nme: unknown key (did you mean 'name'?)"),
-])
-def test_bad_model_and_fit_sections_name_the_key(study, model, fit, message):
-    with pytest.raises(ConfigError) as err:
-        load_config(with_sections(study, model, fit))
-    assert message in str(err.value)
+# a bad key or value in the model and fit sections: cases in tests/bad_inputs/configs/
 
 
 def test_target_sets_are_parsed_and_exclusive_with_targets(study):

@@ -199,27 +199,8 @@ def test_fit_json_has_the_documented_shape(fit_study):
     assert set(out["gof"]["am"]["s1"]) == {"epsilon", "QE", "eps_a", "RE_avg", "FVAL"}
 
 
-@pytest.mark.parametrize("change,message", [
-    (lambda c: c["fit"].update(objective="qe"), "unknown objective 'qe'"),
-    (lambda c: c["fit"].update(optimizer="hom2"), "unknown optimizer 'hom2'"),
-    (lambda c: c["fit"].update(optimizer="ga", options={"pop_sise": 50}), "unknown option 'pop_sise'"),
-    (lambda c: c["fit"].update(targets=["amm"]), "'amm' names no quantity"),
-    (lambda c: c["model"].update(bounds={"k1": [5e4, 1e3]}), "model.bounds.k1: needs low < high"),
-    (lambda c: c["model"].update(fixed={"k1": 1e9}), "outside its bounds"),
-    (lambda c: c["model"].update(fixed={"k_1": 1e4}), "k_1"),
-    (lambda c: c["model"].update(name="lateral-3dof-Q"), "lateral-3dof-Q"),
-    (lambda c: c["fit"].update(targets=["torso"]), "'torso' (transmissibility) matches several outputs"),
-])
-def test_bad_fit_configs_give_one_line_errors_and_leave_the_store(fit_study, change, message):
-    path, config, store = fit_study
-    change(config)
-    write_config(path, config)
-    before = store.read_bytes()
-    result = CliRunner().invoke(main, ["fit", str(path)])
-    assert result.exit_code == 1, result.output
-    assert message in result.output, result.output
-    assert result.output.startswith("error: ") and len(result.output.strip().splitlines()) == 1
-    assert store.read_bytes() == before
+# misconfigured fits (unknown objective, optimizer, option, model; bounds; fixed values):
+# cases in tests/bad_inputs/configs/ and models/
 
 
 def test_two_worker_processes_write_the_same_fits(fit_study):

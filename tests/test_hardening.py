@@ -1,4 +1,4 @@
-"""Hardening: more bad inputs, data-quality warnings, interrupted fits, reproducible runs."""
+"""Hardening: interrupted fits and reproducible runs (bad inputs: tests/bad_inputs/)."""
 
 import os
 import signal
@@ -9,7 +9,6 @@ from pathlib import Path
 
 import h5py
 import numpy as np
-import pandas as pd
 import pytest
 from click.testing import CliRunner
 
@@ -21,81 +20,8 @@ def run(*args):
     return CliRunner().invoke(main, [str(a) for a in args])
 
 
-def one_line_error(result, message):
-    assert result.exit_code == 1, result.output
-    assert message in result.output, result.output
-    assert result.output.startswith("error: ") and len(result.output.strip().splitlines()) == 1
-
-
-def test_force_in_kn_declared_as_n_is_an_absurd_apparent_mass(study):
-    path, config = study
-    plate = path.parent / "s1_plate.csv"
-    table = pd.read_csv(plate)
-    table["Fy"] = table["Fy"] / 1000.0          # the log is in kN ...
-    table.to_csv(plate, index=False)            # ... the config still says N
-    one_line_error(run("estimate", path), "not that of a seated person; check the units of "
-                                          "channel 'seat_force' (kN declared as N?)")
-    assert not (path.parent / "results").exists()
-
-
-def test_a_clipped_sensor_is_a_warning_not_an_error(study):
-    path, config = study
-    plate = path.parent / "s1_plate.csv"
-    table = pd.read_csv(plate)
-    rail = table["Ay"].quantile(0.9)
-    table["Ay"] = table["Ay"].clip(upper=rail)  # an accelerometer at its range limit
-    table.to_csv(plate, index=False)
-    result = run("estimate", path)
-    assert result.exit_code == 0, result.output
-    assert "warning: session 's1', quantity 'am': channel 'seat_acc' looks clipped" in result.output
-    with h5py.File(path.parent / "results" / "store.h5", "r") as f:
-        assert "looks clipped" in f["spectra/s1/am"].attrs["warnings"]
-
-
-def test_a_store_from_a_newer_schema_is_refused_and_left_alone(study):
-    path, _ = study
-    assert run("estimate", path, "--quiet").exit_code == 0
-    store = path.parent / "results" / "store.h5"
-    with h5py.File(store, "a") as f:
-        f.attrs["schema_version"] = 99
-    before = store.read_bytes()
-    one_line_error(run("estimate", path), "written by a newer seatfit (schema 99")
-    assert store.read_bytes() == before
-
-
-@pytest.mark.parametrize("model_text,message", [
-    ("name: bad\ndirection: y\ncoordinates: [y1]\nbodies: {m1: {mass: m, position: y1}}\n"
-     "elements: [{type: spring_damper, between: [base, P9], k: k}]\n"
-     "outputs: {am: {kind: apparent_mass}}\n"
-     "parameters: {m: {value: 1, bounds: [0, 2], units: kg}, k: {value: 1, bounds: [0, 2], units: N/m}}\n",
-     "undefined body or point 'P9'"),
-    ("name: loop\nextends: loop.yaml\n", "extends"),
-])
-def test_bad_model_files_give_one_line_errors(study, model_text, message):
-    path, config = study
-    (path.parent / "loop.yaml").write_text(model_text)
-    config["model"] = {"name": "loop.yaml"}
-    write_config(path, config)
-    assert run("estimate", path, "--quiet").exit_code == 0
-    store = path.parent / "results" / "store.h5"
-    before = store.read_bytes()
-    one_line_error(run("fit", path), message)
-    assert store.read_bytes() == before
-
-
-def test_initial_value_outside_its_bounds_is_an_error(study):
-    path, config = study
-    config["model"] = {"name": "lateral-3dof-B", "initial": {"k1": 5.0e6}}
-    config["fit"] = {"targets": ["am"], "optimizer": "gradient"}
-    write_config(path, config)
-    assert run("estimate", path, "--quiet").exit_code == 0
-    one_line_error(run("fit", path), "outside its bounds")
-
-
-def test_unknown_option_is_a_usage_error(study):
-    path, _ = study
-    result = run("estimate", path, "--frobnicate")
-    assert result.exit_code == 2 and "No such option" in result.output
+# bad inputs (kN declared as N, a newer schema, bad model files, bounds) and the
+# data-quality warnings are cases of the corpus in tests/bad_inputs/ (test_bad_inputs.py)
 
 
 # --- interrupted fits -------------------------------------------------------------------

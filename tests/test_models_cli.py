@@ -5,7 +5,6 @@ import json
 from click.testing import CliRunner
 
 from seatfit.cli_models import models_group
-from seatfit.errors import ModelError
 
 
 def run(*args):
@@ -52,7 +51,4 @@ def test_show_errors():
     result = run("show", "lateral-3dof-B", "--set", "k1")
     assert result.exit_code == 2 and "NAME=VALUE" in result.output
     assert run("show", "lateral-3dof-B", "--freq", "1:x:2").exit_code == 2
-    result = run("show", "lateral-3dof-B", "--set", "k9=1")
-    assert isinstance(result.exception, ModelError) and "k9" in str(result.exception)
-    result = run("show", "no-such-model")
-    assert isinstance(result.exception, ModelError)
+    # an unknown parameter or model is a one-line error, exit 1: tests/bad_inputs/models/

@@ -14,8 +14,8 @@
   model, compare the principal resonance before and after across subjects (Wilcoxon), and
   the cases' shifts with each other (Liu & Qiu, section 3.3).
 
-``cohort_statistics`` gathers them into one JSON-able mapping and ``markdown`` renders it
-for the report. Sessions are given as objects with ``id``, ``subject`` and ``magnitude``
+``cohort_statistics`` gathers them into one JSON-able mapping, which the report shows
+(:mod:`seatfit.report.cohort`). Sessions are given as objects with ``id``, ``subject`` and ``magnitude``
 (the config's SessionSpecs).
 """
 
@@ -57,8 +57,16 @@ def parameter_rows(results: Iterable, sessions: Iterable) -> list[dict]:
         if s is None:
             continue
         rows.append({"session": s.id, "subject": s.subject, "magnitude": s.magnitude,
-                     "params": {n: float(p["value"]) for n, p in r.params.items()}})
+                     "params": param_values(r)})
     return rows
+
+
+def param_values(result) -> dict[str, float]:
+    """{name: value} of a fit: a FitResult (``params`` a mapping name -> record) or a stored
+    fit (``params`` a sequence of records with a ``name``)."""
+    params = result.params
+    records = params.items() if isinstance(params, Mapping) else ((p["name"], p) for p in params)
+    return {n: float(p["value"]) for n, p in records}
 
 
 def _names(rows, names):
@@ -85,13 +93,21 @@ def by_magnitude(rows: Sequence[dict], names: Sequence[str] | None = None,
         group = [r for r in rows if r["magnitude"] == mag and r["session"] not in excluded]
         table = {}
         for n in _names(rows, names):
-            v = np.array([r["params"][n] for r in group if n in r["params"]], dtype=float)
-            mean = float(np.mean(v)) if v.size else math.nan
-            sd = float(np.std(v, ddof=1)) if v.size > 1 else math.nan
-            cv = 100.0 * sd / abs(mean) if v.size > 1 and mean != 0 else math.nan
-            table[n] = {"mean": mean, "sd": sd, "cv_pct": cv, "n": int(v.size)}
+            v = [r["params"][n] for r in group if n in r["params"]]
+            mean, sd, cv = mean_sd_cv(v)
+            table[n] = {"mean": mean, "sd": sd, "cv_pct": cv, "n": len(v)}
         out[_mag_key(mag)] = table
     return out
+
+
+def mean_sd_cv(values) -> tuple[float, float, float]:
+    """Mean, sample SD (n - 1) and CV % = 100 SD / |mean| of ``values``; NaN where undefined
+    (no values; one value for SD and CV; a zero mean for CV)."""
+    v = np.asarray(values, dtype=float)
+    mean = float(np.mean(v)) if v.size else math.nan
+    sd = float(np.std(v, ddof=1)) if v.size > 1 else math.nan
+    cv = 100.0 * sd / abs(mean) if v.size > 1 and mean != 0 else math.nan
+    return mean, sd, cv
 
 
 def across_vs_mean(rows: Sequence[dict], mean_results: Iterable,
@@ -111,8 +127,9 @@ def across_vs_mean(rows: Sequence[dict], mean_results: Iterable,
         if r is None:
             continue
         out[mag] = {}
+        values = param_values(r)
         for n, s in table.items():
-            m = float(r.params[n]["value"]) if n in r.params else math.nan
+            m = values.get(n, math.nan)
             diff = 100.0 * (m - s["mean"]) / s["mean"] if s["mean"] else math.nan
             out[mag][n] = {"across": s["mean"], "mean": m, "diff_pct": diff}
     return out
@@ -192,9 +209,9 @@ def _wilcoxon(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
     return float(res.statistic), float(res.pvalue)
 
 
-def _direction(d: np.ndarray) -> str:
-    med = float(np.median(d)) if d.size else 0.0
-    return "increase" if med > 0 else "decrease" if med < 0 else "none"
+def _direction(change: float) -> str:
+    """The sign of the median paired change, as a word (none for 0 or undefined)."""
+    return "increase" if change > 0 else "decrease" if change < 0 else "none"
 
 
 def magnitude_effect(rows: Sequence[dict], names: Sequence[str] | None = None,
@@ -205,7 +222,7 @@ def magnitude_effect(rows: Sequence[dict], names: Sequence[str] | None = None,
     statistic, p, median_change_pct, direction, significant}]}}. Subjects are matched by
     ``subject``; Friedman uses the subjects with a (non-excluded) fit at every magnitude,
     each Wilcoxon pair the subjects with both. ``direction`` is the sign of the median
-    paired change from the lower to the higher magnitude.
+    relative paired change from the lower to the higher magnitude (``median_change_pct``).
     """
     excluded = set(exclude)
     mags = magnitudes(rows)
@@ -237,7 +254,7 @@ def magnitude_effect(rows: Sequence[dict], names: Sequence[str] | None = None,
             pairs.append({"from": _mag_key(a), "to": _mag_key(b), "n": len(both),
                           "statistic": _finite(stat), "p": _finite(p),
                           "median_change_pct": _finite(change),
-                          "direction": _direction(vb - va),
+                          "direction": _direction(change),
                           "significant": bool(np.isfinite(p) and p < alpha)})
         out[n] = {"friedman": friedman, "pairs": pairs}
     return out
@@ -308,6 +325,15 @@ def sensitivity_cases(model, rows: Sequence[dict], cases: Mapping[str, Sequence[
     return {"cases": out, "compare": compare}
 
 
+def _only_output(model) -> str:
+    names = list(model.output_names)
+    if len(names) != 1:
+        from ..errors import ConfigError
+        raise ConfigError(f"sensitivity cases: {model.name} has outputs {', '.join(names)}; "
+                          "name the one to compare")
+    return names[0]
+
+
 # --- everything, for the report --------------------------------------------------------
 
 def cohort_statistics(sessions: Sequence, spectra: Mapping[str, Mapping], results: Sequence,
@@ -315,9 +341,11 @@ def cohort_statistics(sessions: Sequence, spectra: Mapping[str, Mapping], result
                       cases: Mapping[str, Sequence[str]] | None = None,
                       exclude_outliers: bool = False, outlier_z: float = OUTLIER_Z,
                       names: Sequence[str] | None = None, alpha: float = 0.05,
-                      factor: float = DEFAULT_CASE_FACTOR) -> dict:
+                      factor: float = DEFAULT_CASE_FACTOR, output: str | None = None) -> dict:
     """Per-magnitude tables, outliers, magnitude effects and (with ``model`` and ``cases``)
-    the sensitivity cases of one run of per-session fits; JSON-able.
+    the sensitivity cases of one run of per-session fits; JSON-able. ``output`` is the
+    model output whose principal resonance the cases compare (default: the model's only
+    output).
 
     Outliers are always listed; they are left out of the statistics only when
     ``exclude_outliers`` (the config says so).
@@ -326,7 +354,7 @@ def cohort_statistics(sessions: Sequence, spectra: Mapping[str, Mapping], result
     excluded = [s.session for s in scores if s.flagged] if exclude_outliers else []
     rows = parameter_rows(results, sessions)
     out = {
-        "quantity": quantity, "n_sessions": len(rows),
+        "quantity": quantity, "n_sessions": len(rows), "alpha": alpha, "outlier_z": outlier_z,
         "subjects": len({r["subject"] for r in rows}),
         "magnitudes": [_mag_key(m) for m in magnitudes(rows)],
         "outliers": [asdict(s) for s in scores if s.flagged],
@@ -340,72 +368,10 @@ def cohort_statistics(sessions: Sequence, spectra: Mapping[str, Mapping], result
         fine = np.arange(freq[0], freq[-1], min(0.02, freq[1] - freq[0]))
         out["sensitivity_cases"] = {
             _mag_key(m): sensitivity_cases(model, rows, cases, freq_hz=fine, magnitude=m,
-                                           factor=factor, exclude=excluded, alpha=alpha)
+                                           factor=factor, exclude=excluded, alpha=alpha,
+                                           output=output or _only_output(model))
             for m in magnitudes(rows)}
     return out
-
-
-def _fmt(v, digits=4) -> str:
-    if v is None or (isinstance(v, float) and not np.isfinite(v)):
-        return "–"
-    return f"{v:.{digits}g}"
-
-
-def markdown(s: Mapping) -> str:
-    """The cohort section of the report (Markdown) from ``cohort_statistics``."""
-    lines = [f"## Cohort: {s['subjects']} subjects × {len(s['magnitudes'])} magnitudes "
-             f"({s['n_sessions']} sessions)", ""]
-    lines += ["### Outlier sessions", ""]
-    if s["outliers"]:
-        for o in s["outliers"]:
-            state = "excluded" if o["session"] in s["excluded"] else "kept (config does not exclude)"
-            lines.append(f"- **{o['session']}**: {o['reason']}; {state}")
-    else:
-        lines.append("None (robust z of the distance to the median FRF within the cut-off).")
-    lines.append("")
-    for mag, table in s["by_magnitude"].items():
-        lines += [f"### Parameters at {mag} m/s² (across subjects)", "",
-                  "| parameter | mean | SD | CV % | n |", "|---|---|---|---|---|"]
-        lines += [f"| {n} | {_fmt(t['mean'])} | {_fmt(t['sd'])} | {_fmt(t['cv_pct'], 3)} | "
-                  f"{t['n']} |" for n, t in table.items()]
-        lines.append("")
-    if s["across_vs_mean"]:
-        mags = list(s["across_vs_mean"])
-        names = list(next(iter(s["across_vs_mean"].values())))
-        lines += ["### Across vs mean (fit each subject then average, against fit of the mean)",
-                  "", "| parameter | " + " | ".join(f"across {m} | mean {m}" for m in mags) + " |",
-                  "|---|" + "---|---|" * len(mags)]
-        for n in names:
-            cells = [f"{_fmt(s['across_vs_mean'][m][n]['across'])} | "
-                     f"{_fmt(s['across_vs_mean'][m][n]['mean'])}" for m in mags]
-            lines.append(f"| {n} | " + " | ".join(cells) + " |")
-        lines.append("")
-    lines += ["### Effect of magnitude (Friedman; Wilcoxon matched pairs, uncorrected)", ""]
-    effect = s["magnitude_effect"]
-    pairs = [f"{p['from']}→{p['to']}" for p in next(iter(effect.values()))["pairs"]] \
-        if effect else []
-    lines += ["| parameter | Friedman p | " + " | ".join(pairs) + " |",
-              "|---|---|" + "---|" * len(pairs)]
-    arrow = {"decrease": "↓", "increase": "↑", "none": "="}
-    for n, e in effect.items():
-        fr = _fmt(e["friedman"]["p"], 3) if e["friedman"] else "–"
-        cells = [f"{arrow[p['direction']]} {_fmt(p['median_change_pct'], 3)} % "
-                 f"(p {_fmt(p['p'], 2)}){' *' if p['significant'] else ''}" for p in e["pairs"]]
-        lines.append(f"| {n} | {fr} | " + " | ".join(cells) + " |")
-    lines.append("")
-    for mag, sc in (s.get("sensitivity_cases") or {}).items():
-        lines += [f"### Stiffness-reduction cases at {mag} m/s²", "",
-                  "| case | parameters | f0 median (Hz) | reduced (Hz) | shift (Hz) | Wilcoxon p |",
-                  "|---|---|---|---|---|---|"]
-        for case, c in sc["cases"].items():
-            lines.append(f"| {case} | {', '.join(c['params'])} | {_fmt(c['f_base_median_hz'], 3)} | "
-                         f"{_fmt(c['f_reduced_median_hz'], 3)} | {_fmt(c['shift_median_hz'], 3)} | "
-                         f"{_fmt(c['p'], 2)}{' *' if c['significant'] else ''} |")
-        for c in sc["compare"]:
-            lines.append(f"\n{c['a']} vs {c['b']}: larger shift {c['larger_shift']} "
-                         f"(Wilcoxon p {_fmt(c['p'], 2)})")
-        lines.append("")
-    return "\n".join(lines)
 
 
 REPORT_KEYS = ("quantity", "exclude_outliers", "outlier_z", "cases", "factor", "alpha")
@@ -429,32 +395,27 @@ def report_options(cfg) -> dict:
     if bad:
         raise ConfigError(f"{cfg.path}: report.cohort.{bad[0]}: unknown key"
                           f"{closest(bad[0], REPORT_KEYS)}; allowed: {', '.join(REPORT_KEYS)}")
+    names = [q.name for q in cfg.estimate.quantities if q.kind != "impact"]
     quantity = raw.get("quantity")
     if quantity is None:
-        quantity = (cfg.fit.targets[0].quantity if cfg.fit.targets
-                    else cfg.estimate.quantities[0].name)
+        quantity = cfg.fit.targets[0].quantity if cfg.fit.targets else (names or [""])[0]
+    if quantity not in names and (quantity or "quantity" in raw):
+        raise ConfigError(f"{cfg.path}: report.cohort.quantity: '{quantity}' is not a quantity "
+                          f"of the config{closest(quantity, names)}")
     cases = raw.get("cases") or {}
     if not isinstance(cases, dict) or not all(isinstance(v, list) for v in cases.values()):
         raise ConfigError(f"{cfg.path}: report.cohort.cases: map each case name to a list of "
                           "stiffness parameters, e.g. {case1: [k1, k2]}")
-    factor = float(raw.get("factor", DEFAULT_CASE_FACTOR))
-    if not 0 < factor < 1:
-        raise ConfigError(f"{cfg.path}: report.cohort.factor: must be in (0, 1), got {factor:g}")
-    return {"quantity": str(quantity), "exclude_outliers": bool(raw.get("exclude_outliers", False)),
-            "outlier_z": float(raw.get("outlier_z", OUTLIER_Z)), "cases": cases,
-            "factor": factor, "alpha": float(raw.get("alpha", 0.05))}
-
-
-def cohort_section(cfg, spectra: Mapping, results: Sequence, mean_results: Sequence = (),
-                   model=None) -> tuple[dict, str] | None:
-    """(statistics, Markdown) for the report, or None when the fits are not a cohort
-    (fewer than two subjects with per-session fits)."""
-    rows = parameter_rows(results, cfg.sessions)
-    if len({r["subject"] for r in rows}) < 2:
-        return None
-    o = report_options(cfg)
-    s = cohort_statistics(cfg.sessions, spectra, results, quantity=o["quantity"],
-                          mean_results=mean_results, model=model, cases=o["cases"],
-                          exclude_outliers=o["exclude_outliers"], outlier_z=o["outlier_z"],
-                          alpha=o["alpha"], factor=o["factor"])
-    return s, markdown(s)
+    limits = {"factor": (DEFAULT_CASE_FACTOR, 0.0, 1.0), "outlier_z": (OUTLIER_Z, 0.0, math.inf),
+              "alpha": (0.05, 0.0, 1.0)}
+    numbers = {}
+    for key, (default, lo, hi) in limits.items():
+        v = raw.get(key, default)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo < v < hi:
+            raise ConfigError(f"{cfg.path}: report.cohort.{key}: {v!r} must be a number in "
+                              f"({lo:g}, {hi:g})")
+        numbers[key] = float(v)
+    if not isinstance(raw.get("exclude_outliers", False), bool):
+        raise ConfigError(f"{cfg.path}: report.cohort.exclude_outliers: must be true or false")
+    return {"quantity": str(quantity), "exclude_outliers": raw.get("exclude_outliers", False),
+            "cases": cases, **numbers}

@@ -26,7 +26,7 @@ from seatfit.impact.metrics import impact_errors
 from seatfit.impact.segment import Corridor
 from seatfit.models.impact import DROP_HEIGHT_M, G_STUDY, ContactLaw, simulate
 
-__all__ = ["LawResult", "simulate_reference", "evaluate_law", "fit_law", "DEFAULT_OPTIONS"]
+__all__ = ["LawResult", "simulate_reference", "rmse_scale", "evaluate_law", "fit_law", "DEFAULT_OPTIONS"]
 
 # Err_RMSE to 1e-6 relative is far below the noise of a mean of three trials.
 DEFAULT_OPTIONS = {"gradient": {"ftol": 1e-6, "xtol": 1e-6, "gtol": 1e-8}}
@@ -44,12 +44,22 @@ class LawResult:
 
 
 def simulate_reference(law: ContactLaw, reference: Corridor, mass_kg, values: Mapping | None = None, *,
-                       substeps: int = 4, drop_height_m: float = DROP_HEIGHT_M, g: float = G_STUDY) -> np.ndarray:
-    """Simulated force (N), shape (n_sets, n), at the reference's sample times."""
-    n = len(reference.mean)
+                       substeps: int = 4, drop_height_m: float = DROP_HEIGHT_M, g: float = G_STUDY,
+                       n_samples: int | None = None, full: bool = False):
+    """Simulated force (N), shape (n_sets, n), at the reference's sample times.
+
+    ``n_samples`` (default: the reference's length) sets how many samples are simulated;
+    ``full`` returns the whole :class:`~seatfit.models.impact.ImpactSimulation`.
+    """
+    n = len(reference.mean) if n_samples is None else int(n_samples)
     sim = simulate(law, mass_kg, fs=reference.fs, duration_s=(n - 1) / reference.fs, values=values,
                    t0_s=0.5 / reference.fs, substeps=substeps, drop_height_m=drop_height_m, g=g)
-    return sim.force
+    return sim if full else sim.force
+
+
+def rmse_scale(ref_window: np.ndarray) -> float:
+    """``100 / (mean(ref) sqrt(n))``: residuals (N) times this have a 2-norm equal to Err_RMSE (%)."""
+    return 100.0 / (float(np.mean(ref_window)) * np.sqrt(np.size(ref_window)))
 
 
 def evaluate_law(law: ContactLaw, reference: Corridor, mass_kg: float, values: Mapping | None = None,
@@ -92,7 +102,7 @@ def fit_law(law: ContactLaw, reference: Corridor, mass_kg: float, start: Mapping
     x0 = np.clip([base[n] for n in names], lower, upper)
     w = reference.window
     ref = reference.mean[w]
-    scale = 100.0 / (ref.mean() * np.sqrt(ref.size))
+    scale = rmse_scale(ref)
 
     def residuals(X):
         X = np.atleast_2d(X)

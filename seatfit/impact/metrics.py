@@ -26,7 +26,7 @@ from seatfit.errors import FitError
 from seatfit.impact.segment import Corridor, segment_curve
 
 __all__ = ["METRICS", "err_max", "err_ttp", "err_imp", "err_corr", "err_rmse", "impact_errors",
-           "comparison_table", "format_comparison", "correlations"]
+           "comparison_table", "format_comparison", "correlations", "top_correlations"]
 
 METRICS = ("Err_max", "Err_TTP", "Err_imp", "Err_corr", "Err_RMSE")
 
@@ -168,3 +168,14 @@ def correlations(errors: Mapping[str, Mapping[str, Mapping[str, float]]],
                 r, p = stats.pearsonr(x[ok], y[ok])
                 out[(model, m, c)] = (float(r), float(p), int(ok.sum()))
     return out
+
+
+def top_correlations(corr: Mapping[tuple[str, str, str], tuple[float, float, int]],
+                     n: int = 10) -> list[tuple[str, str, str, float, float, int]]:
+    """The ``n`` correlations of :func:`correlations` with the smallest p (then largest |r|).
+
+    Returns [(model, metric, characteristic, r, p, n_participants)]; undefined ones (NaN p) left out.
+    """
+    rows = [(*k, *v) for k, v in corr.items() if np.isfinite(v[1])]
+    rows.sort(key=lambda r: (r[4], -abs(r[3])))
+    return rows[:n]

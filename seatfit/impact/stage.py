@@ -33,7 +33,8 @@ import pandas as pd
 from seatfit.config import QuantitySpec, StudyConfig, load_config
 from seatfit.errors import ConfigError, DataError, ModelError
 from seatfit.impact.fit import LawResult, evaluate_law, fit_law
-from seatfit.impact.metrics import METRICS, comparison_table, correlations, format_comparison
+from seatfit.impact.metrics import (METRICS, comparison_table, correlations, format_comparison,
+                                    top_correlations)
 from seatfit.impact.segment import Corridor, corridor
 from seatfit.io.logs import make_channel, read_log, si_units
 from seatfit.io.store import check_store, transaction, write_provenance, write_tree
@@ -194,9 +195,7 @@ class ImpactResults:
 
     def top_correlations(self, n: int = 10) -> list[tuple[str, str, str, float, float, int]]:
         """The ``n`` correlations with the smallest p (then largest |r|)."""
-        rows = [(*k, *v) for k, v in self.correlations.items() if np.isfinite(v[1])]
-        rows.sort(key=lambda r: (r[4], -abs(r[3])))
-        return rows[:n]
+        return top_correlations(self.correlations, n)
 
 
 def fit_impacts(cfg: StudyConfig, corridors: Mapping[str, Corridor], laws: Mapping[str, ContactLaw] | Iterable[str],

@@ -531,7 +531,11 @@ def _load_raw(path: Path, chain: tuple[Path, ...]) -> dict:
         return raw
     if not isinstance(parent, str):
         raise ModelError(f"{path}: extends: expected a model name or path")
-    parent_raw = _load_raw(_resolve(parent, path.parent), (*chain, path))
+    try:
+        parent_path = _resolve(parent, path.parent)
+    except ModelError as exc:
+        raise ModelError(f"{path}: extends: {exc}") from None
+    parent_raw = _load_raw(parent_path, (*chain, path))
     parent_raw.pop("aliases", None)
     return _merge(parent_raw, raw, str(path))
 

@@ -14,20 +14,11 @@ import numpy as np
 
 from ..spectral.frf import FRF
 from . import figures, tables
+from .blocks import Heading, Paragraph
+from .cohort import Cohort, cohort_blocks
 from ..spectral.frf import residual_sigma
 from .data import StoredFit, effect_label, measurement
-
-
-@dataclass(frozen=True)
-class Heading:
-    level: int
-    text: str
-    anchor: str = ""
-
-
-@dataclass(frozen=True)
-class Paragraph:
-    text: str
+from .impact import ImpactTrees, append_blocks as impact_blocks
 
 
 @dataclass(frozen=True)
@@ -52,6 +43,10 @@ class Inputs:
     modes : ``{fit_id: [(f_d Hz, zeta)] or None}``; None where the model cannot be
         rebuilt (a message says why in ``modes_note``).
     coherence_min : shading threshold of the response figures.
+    cohorts : the cohort statistics of the selected per-session fits (`cohort.Cohort`).
+    fit_sections : give each selected fit its own section (false: the summaries only, for
+        a cohort of many sessions).
+    impact : the store's impact results (`impact.ImpactTrees`), or None.
     """
 
     study: str
@@ -64,6 +59,9 @@ class Inputs:
     modes: dict[str, list | None]
     modes_note: dict[str, str]
     coherence_min: float = 0.8
+    cohorts: tuple[Cohort, ...] = ()
+    fit_sections: bool = True
+    impact: ImpactTrees | None = None
 
 
 def slug(text: str) -> str:
@@ -73,12 +71,14 @@ def slug(text: str) -> str:
 
 def _ladder_blocks(inputs: Inputs, out: list, figs: list) -> None:
     chosen = set(inputs.selected)
-    groups = [g for g in tables.ladders(list(inputs.fits)) if chosen & {f.fit_id for f in g}]
+    groups = [g for g in tables.ladders(list(inputs.fits))
+              if len(g) > 1 and chosen & {f.fit_id for f in g}]
     if not groups:
         return
     out.append(Heading(2, "Error ladder", "ladder"))
     out.append(Paragraph("Fits of the same targets in the order they were made: the base "
-                         "model, then each added effect. The error should fall rung by rung."))
+                         "model, then each added effect. The error should fall rung by rung. "
+                         "(Targets fitted only once have no ladder.)"))
     for k, rungs in enumerate(groups, 1):
         targets = tables.ladder_columns(rungs)
         label = tables.ladder_label(targets)
@@ -104,10 +104,13 @@ def _cohort_blocks(inputs: Inputs, out: list) -> None:
     out.append(Paragraph("Per model and vibration magnitude, the parameters of the "
                          "per-session fits with their mean, standard deviation and "
                          "coefficient of variation (as the y study's Tables 5-8)."))
+    excluded = {c.label: c.excluded for c in inputs.cohorts}
     for k, (label, mag, group) in enumerate(groups, 1):
         where = "magnitude unknown" if mag is None else f"magnitude {mag:g} m/s² rms"
         out.append(Heading(3, f"{label}, {where}", f"across-{k}"))
-        out.append(tables.cohort_table(group, inputs.subjects))
+        out.append(tables.cohort_table(group, inputs.subjects, excluded.get(label, frozenset())))
+    for k, cohort in enumerate(inputs.cohorts, 1):
+        out.extend(cohort_blocks(cohort, f"cohort-{k}"))
 
 
 def _fit_blocks(fit: StoredFit, inputs: Inputs, out: list, figs: list) -> None:
@@ -180,11 +183,17 @@ def build(inputs: Inputs) -> Document:
     blocks: list = []
     figs: list = []
     chosen = [f for f in inputs.fits if f.fit_id in set(inputs.selected)]
-    blocks.append(Paragraph(f"Study {inputs.study}, store {inputs.store_name}: "
-                            f"{len(chosen)} of {len(inputs.fits)} fits reported. Numbers are "
-                            f"given to {tables.DIGITS} significant digits."))
+    what = (f"{len(chosen)} of {len(inputs.fits)} fits reported" if inputs.fits
+            else "no vibration fits; the pelvis-impact results")
+    blocks.append(Paragraph(f"Study {inputs.study}, store {inputs.store_name}: {what}. "
+                            f"Numbers are given to {tables.DIGITS} significant digits."))
     _ladder_blocks(inputs, blocks, figs)
     _cohort_blocks(inputs, blocks)
-    for fit in chosen:
-        _fit_blocks(fit, inputs, blocks, figs)
+    if inputs.fit_sections:
+        for fit in chosen:
+            _fit_blocks(fit, inputs, blocks, figs)
+    else:
+        blocks.append(Paragraph("Per-fit sections left out (report.fit_sections: false)."))
+    if inputs.impact is not None:
+        impact_blocks(inputs.impact, blocks, figs)
     return Document(f"seatfit report: {inputs.study}", tuple(blocks), tuple(figs))

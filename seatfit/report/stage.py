@@ -24,10 +24,13 @@ from ..models.mechanism import build
 from ..models.spec import load_model
 from . import document, render
 from ..spectral.frf import frfs_from_tree
+from ..cohort.stats import report_options
+from ..fit.problem import resolve_output
+from .cohort import cohort_statistics
 from .data import fits_from_tree
 
 FORMATS = ("md", "html")
-REPORT_KEYS = ("formats", "coherence_min")
+REPORT_KEYS = ("formats", "coherence_min", "cohort", "fit_sections")
 
 
 def _write_atomic(path: Path, data: bytes) -> None:
@@ -53,7 +56,7 @@ def _formats(value, where: str) -> tuple[str, ...]:
     return tuple(dict.fromkeys(names))
 
 
-def _report_section(cfg) -> tuple[tuple[str, ...] | None, float]:
+def _report_section(cfg) -> tuple[tuple[str, ...] | None, float, bool]:
     section = dict(cfg.report or {})
     unknown = sorted(set(section) - set(REPORT_KEYS))
     if unknown:
@@ -65,7 +68,10 @@ def _report_section(cfg) -> tuple[tuple[str, ...] | None, float]:
     if isinstance(coh, bool) or not isinstance(coh, (int, float)) or not 0 <= coh <= 1:
         raise ConfigError(f"{cfg.path}: report.coherence_min: {coh!r} must be a number "
                           "between 0 and 1")
-    return formats, float(coh)
+    sections = section.get("fit_sections", True)
+    if not isinstance(sections, bool):
+        raise ConfigError(f"{cfg.path}: report.fit_sections: {sections!r} must be true or false")
+    return formats, float(coh), sections
 
 
 def _sessions(cfg, root_attrs: dict) -> tuple[dict, dict]:
@@ -85,19 +91,30 @@ def _sessions(cfg, root_attrs: dict) -> tuple[dict, dict]:
     return magnitudes, subjects
 
 
-def _modes(fits) -> tuple[dict, dict]:
-    """Coupled modes per fit: the catalog model with the fit's effects applied, at the
-    stored parameter values (a softening element at its small-amplitude stiffness)."""
-    from ..effects import apply_effects
+class _Models:
+    """The catalog model of a stored fit with the fit's effects applied, built once per
+    (model, effects)."""
 
-    models, modes, notes = {}, {}, {}
-    for fit in fits:
+    def __init__(self):
+        self._built = {}
+
+    def __call__(self, fit):
+        from ..effects import apply_effects
+
         key = (fit.model, repr(fit.effects))
+        if key not in self._built:
+            self._built[key] = build(apply_effects(load_model(fit.model), list(fit.effects),
+                                                   where=f"fit {fit.fit_id}: effects"))
+        return self._built[key]
+
+
+def _modes(fits, model_of) -> tuple[dict, dict]:
+    """Coupled modes per fit: the model at the stored parameter values (a softening
+    element at its small-amplitude stiffness)."""
+    modes, notes = {}, {}
+    for fit in fits:
         try:
-            if key not in models:
-                models[key] = build(apply_effects(load_model(fit.model), list(fit.effects),
-                                                  where=f"fit {fit.fit_id}: effects"))
-            model = models[key]
+            model = model_of(fit)
             values = {p["name"]: p["value"] for p in fit.params}
             if set(values) != set(model.param_names):
                 modes[fit.fit_id] = None
@@ -110,6 +127,34 @@ def _modes(fits) -> tuple[dict, dict]:
             modes[fit.fit_id] = None
             notes[fit.fit_id] = f"Modes not available: {exc}"
     return modes, notes
+
+
+def _cohorts(cfg, fits, spectra, magnitudes, subjects, model_of) -> tuple:
+    """The cohort statistics of the selected per-session fits (report.cohort options)."""
+    options = report_options(cfg)
+
+    def output_of(model):
+        q = cfg.quantity(options["quantity"])
+        target = next((t.output for t in cfg.fit.targets if t.quantity == q.name), None)
+        return resolve_output(model, q.name, q.kind, target)
+
+    return tuple(cohort_statistics(fits, spectra, magnitudes, subjects, options,
+                                   model_of, output_of))
+
+
+def _impact_trees(store: Path):
+    """The store's /impacts and /impact_fits (`seatfit impact`), or None without /impacts."""
+    from .impact import ImpactTrees
+
+    try:
+        impacts = read_group(store, "impacts", "has no impacts")
+    except StoreError:
+        return None
+    try:
+        fits = read_group(store, "impact_fits", "has no impact fits")
+    except StoreError:
+        fits = None
+    return ImpactTrees(impacts, fits)
 
 
 def report(config_path, fit=None, all=False, out=None, formats=None, store=None) -> dict:  # noqa: A002
@@ -127,18 +172,24 @@ def report(config_path, fit=None, all=False, out=None, formats=None, store=None)
 
     Returns
     -------
-    dict with ``out``, ``markdown`` and ``html`` (paths or None), ``figures`` (paths) and
-    ``fits`` (the ids reported).
+    dict with ``out``, ``markdown`` and ``html`` (paths or None), ``figures`` (paths),
+    ``fits`` (the ids reported) and ``impact`` (whether the pelvis-impact results are in).
     """
     cfg = load_config(config_path)
-    cfg_formats, coherence_min = _report_section(cfg)
+    cfg_formats, coherence_min, fit_sections = _report_section(cfg)
     formats = _formats(formats, "--format") if formats is not None else (cfg_formats or FORMATS)
     wanted = [fit] if isinstance(fit, str) else list(fit or [])
     if wanted and all:
         raise ConfigError("--fit and --all exclude each other; give one")
     store = Path(store) if store is not None else cfg.output
     root = check_store(store)
-    fits = fits_from_tree(read_group(store, "fits", "has no fits; run 'seatfit fit' first"))
+    impact = _impact_trees(store)
+    try:
+        fits = fits_from_tree(read_group(store, "fits", "has no fits; run 'seatfit fit' first"))
+    except StoreError:
+        if impact is None:          # an impact store reports without vibration fits
+            raise
+        fits = []
     ids = [f.fit_id for f in fits]
     unknown = [w for w in wanted if w not in ids]
     if unknown:
@@ -150,15 +201,19 @@ def report(config_path, fit=None, all=False, out=None, formats=None, store=None)
     except StoreError:
         spectra = {}
     magnitudes, subjects = _sessions(cfg, root)
-    modes, notes = _modes([f for f in fits if f.fit_id in selected])
+    model_of = _Models()
+    chosen = [f for f in fits if f.fit_id in selected]
+    modes, notes = _modes(chosen, model_of)
+    cohorts = _cohorts(cfg, chosen, spectra, magnitudes, subjects, model_of)
     inputs = document.Inputs(
         study=str(root.get("study", cfg.study)), store_name=store.name, spectra=spectra,
         fits=tuple(fits), selected=selected, magnitudes=magnitudes, subjects=subjects,
-        modes=modes, modes_note=notes, coherence_min=coherence_min)
+        modes=modes, modes_note=notes, coherence_min=coherence_min, cohorts=cohorts,
+        fit_sections=fit_sections, impact=impact)
     doc = document.build(inputs)
     folder = Path(out) if out is not None else store.parent / f"{store.stem}-report"
     written = {"out": str(folder), "markdown": None, "html": None, "figures": [],
-               "fits": list(selected)}
+               "fits": list(selected), "impact": impact is not None}
     if "md" in formats:
         for f in doc.figures:
             path = folder / render.FIGURE_DIR / f.name

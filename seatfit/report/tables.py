@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..cohort.stats import mean_sd_cv
 from .data import StoredFit, effect_label
 
 DIGITS = 6
@@ -161,21 +162,30 @@ def ladder_table(rungs: list[StoredFit]) -> Table:
 
 # --- parameters across sessions (the y study's Tables 5-8) -----------------------------
 
+def fit_label(fit: StoredFit) -> str:
+    """What makes fits comparable across sessions: model, effects and objective."""
+    return f"{fit.model} {effect_label(fit.effects)} ({fit.objective})"
+
+
+def per_session_fits(fits: list[StoredFit], units) -> dict[str, dict[str, StoredFit]]:
+    """{label: {unit: fit}} of the fits made to one unit of ``units`` each (sessions, or
+    mean units); for a unit fitted more than once under a label the latest fit (highest id)."""
+    by_label: dict[str, dict[str, StoredFit]] = {}
+    for fit in sorted(fits, key=lambda f: f.fit_id):
+        if fit.unit in units and fit.sessions == (fit.unit,):
+            by_label.setdefault(fit_label(fit), {})[fit.unit] = fit
+    return by_label
+
+
 def cohort_groups(fits: list[StoredFit], magnitudes: dict[str, float | None]
                   ) -> list[tuple[str, float | None, list[StoredFit]]]:
     """Per-session fits grouped by (model + effects) and magnitude.
 
-    Only fits whose unit is one session of the config count; for a session fitted more
-    than once in a group the latest fit (highest id) is taken. Returns
+    Only fits whose unit is one session of the config count (`per_session_fits`). Returns
     ``[(model label, magnitude, fits in session order)]`` for groups holding fits of at
     least two sessions overall (per model label).
     """
-    by_label: dict[str, dict[str, StoredFit]] = {}
-    for fit in sorted(fits, key=lambda f: f.fit_id):
-        if fit.unit not in magnitudes or fit.sessions != (fit.unit,):
-            continue
-        label = f"{fit.model} {effect_label(fit.effects)} ({fit.objective})"
-        by_label.setdefault(label, {})[fit.unit] = fit
+    by_label = per_session_fits(fits, magnitudes)
     out = []
     for label in sorted(by_label):
         per_session = by_label[label]
@@ -190,19 +200,11 @@ def cohort_groups(fits: list[StoredFit], magnitudes: dict[str, float | None]
     return out
 
 
-def _stats(values: list[float]) -> tuple[float, float | None, float | None]:
-    """Mean, sample SD (ddof = 1) and CV (%) = 100 SD / |mean|; None where undefined."""
-    x = np.asarray(values, dtype=float)
-    mean = float(np.mean(x))
-    if len(x) < 2:
-        return mean, None, None
-    sd = float(np.std(x, ddof=1))
-    return mean, sd, (100.0 * sd / abs(mean) if mean != 0 else None)
-
-
-def cohort_table(group: list[StoredFit], subjects: dict[str, str]) -> Table:
+def cohort_table(group: list[StoredFit], subjects: dict[str, str],
+                 excluded: frozenset[str] = frozenset()) -> Table:
     """Sessions as rows, parameters and ε_a / RE_avg per quantity as columns, then Mean,
-    SD (sample, ddof = 1) and CV (%) rows."""
+    SD (sample, ddof = 1) and CV (%) rows over the sessions not ``excluded`` (outliers the
+    config excludes; their rows are kept and marked)."""
     names = [p["name"] for p in group[0].params]
     quantities = sorted(group[0].gof)
     heads = ([f"{n} ({group[0].param(n).get('units', '')})" for n in names]
@@ -214,11 +216,14 @@ def cohort_table(group: list[StoredFit], subjects: dict[str, str]) -> Table:
         row += [fit.gof.get(q, {}).get(fit.unit, {}).get("eps_a", math.nan) for q in quantities]
         row += [fit.gof.get(q, {}).get(fit.unit, {}).get("RE_avg", math.nan) for q in quantities]
         columns.append(row)
-    rows = [[fit.unit, subjects.get(fit.unit, "")] + [fmt(v) for v in row]
-            for fit, row in zip(group, columns)]
-    stats = [_stats([c[j] for c in columns]) for j in range(len(heads))]
+    rows = [[fit.unit, subjects.get(fit.unit, "") + (" (excluded)" if fit.unit in excluded else "")]
+            + [fmt(v) for v in row] for fit, row in zip(group, columns)]
+    kept = [c for fit, c in zip(group, columns) if fit.unit not in excluded]
+    stats = [mean_sd_cv([c[j] for c in kept]) for j in range(len(heads))]
     for label, k in (("Mean", 0), ("SD", 1), ("CV (%)", 2)):
         rows.append([label, ""] + [fmt(s[k]) for s in stats])
+    caption = "SD is the sample standard deviation (ddof = 1); CV = 100 SD / |Mean|."
+    if excluded & {f.unit for f in group}:
+        caption += " Sessions marked (excluded) are outliers left out of Mean, SD and CV."
     return _table(["session", "subject"] + heads, rows,
-                  [False, False] + [True] * len(heads),
-                  "SD is the sample standard deviation (ddof = 1); CV = 100 SD / |Mean|.")
+                  [False, False] + [True] * len(heads), caption)

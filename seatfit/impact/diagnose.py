@@ -1,0 +1,542 @@
+"""Diagnose an impact study: from the user's contact law, add what is missing, rung by rung.
+
+The impact counterpart of :mod:`seatfit.diagnose` (which works on FRF fits). The start
+is the law of ``--model``, else the first of the config's ``impact.laws`` (MS in the
+sample config). At each rung every candidate one step richer than the current law is
+fitted to every participant's mean curve:
+
+* each impact effect not yet applied (:data:`seatfit.models.impact.EFFECTS`:
+  ``damping``, ``hertz_exponent``, ``two_phase``);
+* each other catalog law of the same geometry (elastic part) and parameter count with
+  the same effects: a switch of exponent or kind of damping as the catalog expresses it
+  (MS -> HZ, VG -> HC, or MS+damping -> HZ+damping, which is the catalog's HC). VO
+  (a sphere's volume) is a change of geometry, not one step: it is not tried.
+
+A candidate whose structure was already tried is left out; one with the structure of a
+catalog law is that law (MS+damping is VG, HZ+damping is HC; the effects then chain on
+it: HC+two_phase).
+
+Score: the fit's scaled residual has the 2-norm Err_RMSE (% of the mean force, see
+:func:`seatfit.impact.fit.rmse_scale`). Candidates are compared by BIC summed over the
+participants, ``Σ_i n_i ln(SSR_i/n_i) + p ln n_i`` (SSR in N² over the window of n_i
+samples, p the fitted parameters per participant), so a candidate with more parameters
+must buy its fall in error. The best candidate by BIC becomes the next rung if it lowers
+the mean Err_RMSE and its ΔBIC < :data:`SIGNIFICANT_DBIC`; the search stops when none
+does or no candidate is left.
+
+Fits: all participants × start values of a candidate at once, by a Levenberg–Marquardt
+iteration vectorised over them (:func:`fit_batch`: one batched simulation per
+iteration, trial points with their Jacobian, in the unit box of the bounds);
+several starts for each new parameter (exponent, damping, second-phase depth and
+stiffness), each participant's best kept. Searched at :data:`SEARCH_SUBSTEPS` RK4 steps
+per sample; the errors reported are :func:`~seatfit.impact.metrics.impact_errors` of the
+curve simulated at the fitted values with the impact stage's default 4 substeps.
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+import json
+import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from seatfit.config import StudyConfig, load_config, rerooted
+from seatfit.errors import DataError, FitError, ModelError
+from seatfit.fit.optimizers.base import Scaler
+from seatfit.impact.fit import rmse_scale, simulate_reference
+from seatfit.impact.metrics import METRICS, impact_errors
+from seatfit.impact.segment import Corridor
+from seatfit.impact.stage import estimate_impacts, impact_quantity, read_participants, resolve_laws
+from seatfit.io.store import check_store, transaction, write_provenance
+from seatfit.models.impact import EFFECTS, ContactLaw, Participant, law_names, participant_values
+
+__all__ = ["SIGNIFICANT_DBIC", "Cohort", "Rung", "Step", "fit_batch", "fit_candidate", "search",
+           "is_impact_study", "run_diagnose", "format_diagnosis"]
+
+# the vibration diagnose's threshold (seatfit.diagnose.search.SIGNIFICANT_DBIC); not
+# imported, because that module pulls in the model derivation (sympy)
+SIGNIFICANT_DBIC = -10.0
+SEARCH_SUBSTEPS = 2             # RK4 steps per sample while searching (reported errors: 4)
+MAXITER = 30                    # Levenberg–Marquardt iterations
+FTOL = 1e-4                     # stop when an accepted step lowers SSR by less than this, relative
+PRUNE_AFTER, PRUNE_RATIO = 5, 1.5   # then drop starts whose SSR exceeds 1.5 x their participant's best
+DIFF_STEP = 1e-6                # forward-difference step in the unit box
+MAX_RUNGS = 6
+# start values of new parameters
+EXPONENTS = (1.25, 1.5, 2.0)            # hertz_exponent
+VISCOUS_B_NS_M = (300.0, 1500.0)        # viscous b
+DAMPING_ALPHA_S_M = (0.5, 2.5)          # Hunt–Crossley a = α k; volumetric a = α
+D2_FRACTIONS = (0.35, 0.6)              # second-phase depth, of the current peak deflection
+K2_FACTORS = (1.0, 4.0)                 # second-phase stiffness, of k
+READINGS = {
+    "damping": "the soft tissue dissipates energy (viscoelastic): timing and impulse improve",
+    "hertz_exponent": "the force grows other than as δ^n of the law: the contact geometry "
+                      "(sphere on plane: 1.5)",
+    "two_phase": "soft tissue first, then a stiffer structure takes over (the shoulder of the "
+                 "study's Fig. 14)",
+    "switch": "the catalog law of this exponent and damping",
+}
+
+
+@dataclass(frozen=True)
+class Cohort:
+    """The participants a diagnosis fits: ids, corridors (one sampling rate) and characteristics."""
+
+    ids: tuple[str, ...]
+    refs: tuple[Corridor, ...]
+    people: tuple[Participant, ...]
+
+    def __post_init__(self):
+        rates = {r.fs for r in self.refs}
+        if len(rates) > 1:
+            raise DataError(f"impact diagnose: the participants' trials are sampled at different rates "
+                            f"{sorted(rates)} Hz; resample the logs to one rate")
+
+    @property
+    def masses_kg(self) -> np.ndarray:
+        return np.array([p.effective_mass_kg for p in self.people])
+
+
+@dataclass
+class Rung:
+    """A law fitted to every participant: values, the five errors, BIC."""
+
+    spec: str                            # as in impact.laws: MS, HZ+damping, ...
+    law: ContactLaw
+    added: str                           # what changed from the rung below ("start", "+damping", "switch to HZ")
+    like: str                            # the catalog law of the same structure, or ""
+    values: list[dict[str, float]]       # per participant
+    errors: list[dict[str, float]]       # per participant, %
+    peak_deflection_m: np.ndarray        # per participant, at the fitted values
+    bic: float
+
+    @property
+    def n_params(self) -> int:
+        return len(self.law.varying)
+
+    def mean(self, metric: str) -> float:
+        return float(np.mean([e[metric] for e in self.errors]))
+
+    def sd(self, metric: str) -> float:
+        v = [e[metric] for e in self.errors]
+        return float(np.std(v, ddof=1)) if len(v) > 1 else math.nan
+
+    def as_json(self, reference_bic: float | None = None) -> dict:
+        key = "switch" if self.added.startswith("switch") else self.added.lstrip("+")
+        out = {"law": self.spec, "added": self.added, "like": self.like, "n_params": self.n_params,
+               "reading": READINGS.get(key, ""),
+               "mean": {m: _finite(self.mean(m)) for m in METRICS},
+               "sd": {m: _finite(self.sd(m)) for m in METRICS}, "bic": self.bic}
+        if reference_bic is not None:
+            out["delta_bic"] = self.bic - reference_bic
+        return out
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+@dataclass
+class Step:
+    """One rung of the search: the law it started from and every candidate tried."""
+
+    current: Rung
+    candidates: list[Rung] = field(default_factory=list)
+    chosen: Rung | None = None
+
+
+# -- laws and their structure ------------------------------------------------------------
+def _law(spec: str) -> ContactLaw:
+    laws, _ = resolve_laws([spec])
+    return next(iter(laws.values()))
+
+
+def _signature(law: ContactLaw) -> tuple:
+    n = law.parameters.get("n")
+    fixed_n = None if n is None or n.vary else float(n.value)
+    return (law.elastic, law.damping, law.two_phase, tuple(sorted(law.varying)), fixed_n)
+
+
+@functools.lru_cache(maxsize=1)
+def _catalog() -> dict[tuple, str]:
+    """Structure signature -> catalog short name (MS, VG, HZ, HC, VO)."""
+    return {_signature(_law(n)): n.removeprefix("impact-") for n in law_names()}
+
+
+def _parts(spec: str) -> tuple[str, list[str]]:
+    base, *chain = spec.split("+")
+    return base.removeprefix("impact-"), chain
+
+
+def _candidates(current: str, seen: set) -> list[tuple[str, ContactLaw, str]]:
+    """(spec, law, what changed) one step from ``current``; structures in ``seen`` left out."""
+    base, chain = _parts(current)
+    specs = [("+".join([base, *chain, e]), f"+{e}") for e in EFFECTS if e not in chain]
+    own = _law(base)
+    for b in (n.removeprefix("impact-") for n in law_names()):
+        other = _law(b)
+        # a switch keeps the geometry (elastic part) and the count of parameters: it
+        # changes the exponent or the kind of damping, as the catalog expresses it
+        if b != base and other.elastic == own.elastic and len(other.varying) == len(own.varying):
+            specs.append(("+".join([b, *chain]), f"switch to {b}"))
+    catalog = _catalog()
+    out = []
+    for spec, added in specs:
+        try:
+            law = _law(spec)
+        except ModelError:          # the effect does not apply (damping on a damped law)
+            continue
+        sig = _signature(law)
+        if sig in catalog:          # as the catalog names it: MS+damping is VG, HZ+damping HC
+            spec = catalog[sig]
+            law = _law(spec)
+        if sig not in seen:
+            seen.add(sig)
+            out.append((spec, law, added))
+    return out
+
+
+# -- the batched fit -------------------------------------------------------------------
+def _lm(resid: Callable, u0: np.ndarray, owner: np.ndarray, maxiter: int = MAXITER, ftol: float = FTOL,
+        h: float = DIFF_STEP) -> tuple[np.ndarray, np.ndarray]:
+    """Levenberg–Marquardt (Marquardt's diagonal scaling) in the unit box, vectorised over units.
+
+    ``resid(U, units)`` gives the residuals (len(units), m) of parameter rows ``U`` of
+    those units; ``owner`` (S,) the participant of each unit (its starts compete). Each
+    iteration is ONE call: the trial points and their forward-difference neighbours, so
+    an accepted step comes with its Jacobian. A parameter at a bound whose gradient
+    points out is held for the step. After :data:`PRUNE_AFTER` iterations a start far
+    behind its participant's best stops. Returns the final ``u`` (S, p) and SSR (S,).
+    """
+    S, p = u0.shape
+    eye = np.eye(p)
+
+    def with_jacobian(U, units):
+        step = np.where(U + h <= 1.0, h, -h)
+        pts = np.concatenate([U[:, None, :], U[:, None, :] + eye[None] * step[:, None, :]], axis=1)
+        R = resid(pts.reshape(-1, p), np.repeat(units, p + 1)).reshape(len(units), p + 1, -1)
+        r0 = R[:, 0]
+        J = ((R[:, 1:] - r0[:, None, :]) / step[:, :, None]).transpose(0, 2, 1)
+        c = np.einsum("ij,ij->i", r0, r0)
+        c[~np.isfinite(c)] = np.inf
+        return r0, J, c
+
+    u = u0.copy()
+    r, J, cost = with_jacobian(u, np.arange(S))
+    lam = np.full(S, 1e-2)
+    active = np.isfinite(cost)
+    for it in range(maxiter):
+        if it == PRUNE_AFTER:
+            best = np.full(owner.max() + 1, np.inf)
+            np.minimum.at(best, owner, cost)
+            active &= cost <= PRUNE_RATIO * best[owner]
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            break
+        Ja, ua = J[idx], u[idx]
+        g = np.einsum("smp,sm->sp", Ja, r[idx])
+        A = np.einsum("smp,smq->spq", Ja, Ja)
+        free = ~(((ua <= 0.0) & (g > 0)) | ((ua >= 1.0) & (g < 0)))
+        d = np.einsum("spp->sp", A)
+        d = np.maximum(d, 1e-9 * d.max(axis=1, keepdims=True) + 1e-300)
+        M = A + (lam[idx, None] * d)[:, :, None] * eye
+        M = np.where(free[:, :, None] & free[:, None, :], M, eye)
+        delta = -np.linalg.solve(M, np.where(free, g, 0.0)[..., None])[..., 0]
+        u_new = np.clip(ua + np.nan_to_num(delta), 0.0, 1.0)
+        r_new, J_new, c_new = with_jacobian(u_new, idx)
+        better = c_new < cost[idx]
+        converged = better & (cost[idx] - c_new <= ftol * cost[idx])
+        tiny = np.max(np.abs(u_new - ua), axis=1) < 1e-12
+        acc, rej = idx[better], idx[~better]
+        u[acc], r[acc], J[acc], cost[acc] = u_new[better], r_new[better], J_new[better], c_new[better]
+        lam[acc] /= 3.0
+        lam[rej] *= 4.0
+        active[idx[converged | tiny]] = False
+        active[rej[lam[rej] > 1e6]] = False
+    return u, cost
+
+
+def fit_batch(law: ContactLaw, cohort: Cohort, starts: Sequence[Sequence[Mapping[str, float]]],
+              substeps: int = SEARCH_SUBSTEPS) -> list[dict[str, float]]:
+    """Fit ``law``'s varying parameters to every participant's mean curve, from several starts.
+
+    Parameters
+    ----------
+    law : ContactLaw
+    cohort : Cohort
+    starts : per participant, a list of full parameter dicts (SI) to start from; fixed
+        parameters (n of MS, R of VO) are taken from them.
+    substeps : RK4 steps per sample.
+
+    Returns
+    -------
+    Per participant, the values of the best start's fit (least Err_RMSE).
+    """
+    names = law.varying
+    if not names:
+        raise FitError(f"law {law.name}: no parameter varies; nothing to fit")
+    lower = np.array([law.parameters[n].bounds[0] for n in names])
+    upper = np.array([law.parameters[n].bounds[1] for n in names])
+    owner = np.array([i for i, ss in enumerate(starts) for _ in ss])
+    rows = [dict(s) for ss in starts for s in ss]
+    fixed = {n: np.array([r[n] for r in rows], dtype=float) for n in law.parameters if n not in names}
+    X0 = np.clip(np.array([[r[n] for n in names] for r in rows], dtype=float), lower, upper)
+    width = max(ref.window.stop for ref in cohort.refs)
+    REF = np.zeros((len(cohort.refs), width))
+    MASK = np.zeros_like(REF)
+    for i, ref in enumerate(cohort.refs):
+        w = ref.window
+        REF[i, :w.stop] = ref.mean[w]
+        MASK[i, :w.stop] = rmse_scale(ref.mean[w])
+    masses = cohort.masses_kg
+    sc = Scaler(lower, upper, X0[0])
+
+    def resid(U, units):
+        X = sc.to_x(U)
+        own = owner[units]
+        vals = {n: v[units] for n, v in fixed.items()}
+        vals.update({n: X[:, j] for j, n in enumerate(names)})
+        f = simulate_reference(law, cohort.refs[0], masses[own], vals, substeps=substeps, n_samples=width)
+        return (f - REF[own]) * MASK[own]
+
+    u, cost = _lm(resid, sc.to_u(X0), owner)
+    X = sc.to_x(u)
+    out = []
+    for i in range(len(cohort.refs)):
+        units = np.flatnonzero(owner == i)
+        best = units[int(np.argmin(cost[units]))]
+        out.append({**rows[best], **{n: float(X[best, j]) for j, n in enumerate(names)}})
+    return out
+
+
+def _evaluate(spec: str, law: ContactLaw, added: str, like: str, cohort: Cohort,
+              values: list[dict[str, float]]) -> Rung:
+    """The five errors and BIC of ``law`` at per-participant values (4 substeps)."""
+    n_max = max(len(ref.mean) for ref in cohort.refs)
+    vals = {n: np.array([v[n] for v in values]) for n in law.parameters}
+    sim = simulate_reference(law, cohort.refs[0], cohort.masses_kg, vals, n_samples=n_max, full=True)
+    errors, bic = [], 0.0
+    for i, ref in enumerate(cohort.refs):
+        e = impact_errors(ref, sim.force[i, :len(ref.mean)])
+        errors.append(e)
+        n = ref.window.stop
+        ssr = n * (e["Err_RMSE"] * float(np.mean(ref.mean[ref.window])) / 100.0) ** 2
+        bic += n * math.log(max(ssr, 1e-300) / n) + len(law.varying) * math.log(n)
+    return Rung(spec, law, added, like, [dict(v) for v in values], errors,
+                sim.delta.max(axis=1), float(bic))
+
+
+# -- start values ------------------------------------------------------------------------
+def _starts(law: ContactLaw, current: Rung | None, i: int, who: Participant) -> list[dict[str, float]]:
+    """Start values of ``law`` for participant ``i``: Table 2's, the current fit's where a
+    parameter means the same, and a grid for every parameter new to the law."""
+    table2 = participant_values(law, who)
+    if current is None:
+        return [table2]
+    cur_law, cur = current.law, current.values[i]
+    # carried over: parameters both laws fit, in the same units (fixed ones are the law's own)
+    same = {n for n in law.varying if n in cur_law.varying
+            and law.parameters[n].units == cur_law.parameters[n].units}
+    d_ref = float(current.peak_deflection_m[i])
+    f_ref = float(cur_law.force(d_ref, 0.0, cur))            # static force at the peak deflection
+    new_exponent = "n" in law.varying and "n" not in same
+    out = []
+    for n in (EXPONENTS if new_exponent else (None,)):
+        base = {**table2, **{k: cur[k] for k in same}}
+        if n is not None:
+            base["n"] = n
+        exponent_kept = law.elastic == cur_law.elastic and base.get("n") == cur.get("n")
+        if not ("k" in same and exponent_kept):     # match the static force at the peak deflection
+            probe = {**base, "k": 1.0, **({"k2": 0.0} if law.two_phase else {})}
+            unit_force = float(law.force(d_ref, 0.0, probe))
+            if unit_force > 0 and f_ref > 0:
+                base["k"] = f_ref / unit_force
+        grids = []
+        for name in law.varying:
+            if name in same or name in ("k", "n"):
+                continue
+            if name == "b":
+                grids.append([("b", b) for b in VISCOUS_B_NS_M])
+            elif name == "a":
+                scale = base["k"] if law.damping == "hunt_crossley" else 1.0
+                grids.append([("a", alpha * scale) for alpha in DAMPING_ALPHA_S_M])
+            elif name == "d2":
+                grids.append([("d2", f * d_ref) for f in D2_FRACTIONS])
+            elif name == "k2":
+                grids.append([("k2", f * base["k"]) for f in K2_FACTORS])
+        for combo in itertools.product(*grids):
+            out.append({**base, **dict(combo)})
+    return out
+
+
+def fit_candidate(spec: str, law: ContactLaw, added: str, like: str, cohort: Cohort,
+                  current: Rung | None) -> Rung:
+    """Fit one candidate to every participant (starts from ``current``) and evaluate it."""
+    starts = [_starts(law, current, i, who) for i, who in enumerate(cohort.people)]
+    return _evaluate(spec, law, added, like, cohort, fit_batch(law, cohort, starts))
+
+
+def _better(cand: Rung, current: Rung) -> bool:
+    return (cand.bic - current.bic < SIGNIFICANT_DBIC
+            and cand.mean("Err_RMSE") < current.mean("Err_RMSE"))
+
+
+def search(cohort: Cohort, start: str, max_rungs: int = MAX_RUNGS,
+           progress: Callable[[int, int, int, str], None] | None = None) -> list[Step]:
+    """The ladder from ``start``: one :class:`Step` per rung tried (the last may choose nothing).
+
+    ``progress(rung, i, n, spec)`` is called before each candidate is fitted.
+    """
+    catalog = _catalog()
+    law = _law(start)
+    current = fit_candidate(start, law, "start", catalog.get(_signature(law), ""), cohort, None)
+    seen = {_signature(law)}
+    steps = []
+    for rung in range(1, max_rungs + 1):
+        cands = _candidates(current.spec, seen)
+        if not cands:
+            if not steps:           # nothing to try: the ladder is the start alone
+                steps.append(Step(current))
+            break
+        step = Step(current)
+        for i, (spec, law, added) in enumerate(cands):
+            if progress:
+                progress(rung, i, len(cands), spec)
+            step.candidates.append(fit_candidate(spec, law, added, catalog.get(_signature(law), ""),
+                                                 cohort, current))
+        step.candidates.sort(key=lambda c: c.bic)
+        steps.append(step)
+        best = step.candidates[0] if step.candidates else None
+        if best is None or not _better(best, current):
+            break
+        step.chosen = current = best
+    return steps
+
+
+# -- the stage: config in, JSON out (and the store, and a config) ------------------------
+def is_impact_study(config_path: str | Path) -> bool:
+    """Whether the config's quantities are impact quantities (the impact diagnose applies)."""
+    cfg = load_config(config_path)
+    return any(q.kind == "impact" for q in cfg.estimate.quantities)
+
+
+def ladder(steps: Sequence[Step]) -> list[Rung]:
+    """The rungs: the start, then each chosen candidate."""
+    if not steps:
+        return []
+    return [steps[0].current] + [s.chosen for s in steps if s.chosen is not None]
+
+
+def as_json(steps: Sequence[Step], cohort: Cohort, start: str) -> dict:
+    rungs = ladder(steps)
+    out_rungs = [r.as_json(rungs[k - 1].bic if k else None) for k, r in enumerate(rungs)]
+    tried = [{"rung": k, "from": s.current.spec,
+              "candidates": [{**c.as_json(s.current.bic), "chosen": c is s.chosen} for c in s.candidates]}
+             for k, s in enumerate(steps, 1)]
+    first = steps[0] if steps else None
+    suggestions = []
+    if first is not None:
+        before = first.current.mean("Err_RMSE")
+        for c in first.candidates:
+            after = c.mean("Err_RMSE")
+            suggestions.append({"law": c.spec, "added": c.added, "like": c.like, "value_before": before,
+                                "value_after": after, "reduction": 1.0 - after / before if before > 0 else 0.0,
+                                "delta_bic": c.bic - first.current.bic, "significant": _better(c, first.current)})
+    return {"kind": "impact", "start": start, "participants": list(cohort.ids),
+            "baseline": {"law": start, "objective": "Err_RMSE", "value": rungs[0].mean("Err_RMSE") if rungs else None},
+            "ladder": out_rungs, "steps": tried, "suggestions": suggestions,
+            "best": rungs[-1].spec if rungs else start}
+
+
+def _config_with_laws(cfg: StudyConfig, laws: list[str], path: Path, store: Path) -> str:
+    """The study config YAML with ``impact.laws`` = the ladder, fitted; paths re-rooted;
+    its output is ``store``, the store diagnosed."""
+    raw = rerooted(cfg, path, store)
+    section = raw.get("impact") or {}
+    raw["impact"] = {**section, "laws": list(laws), "fit": True}
+    header = (f"# {cfg.study}: written by 'seatfit diagnose': impact.laws is the error ladder "
+              f"{' -> '.join(laws)}, fitted\n")
+    return header + yaml.safe_dump(raw, sort_keys=False)
+
+
+def run_diagnose(config_path: str | Path, model: str | None = None, store: str | Path | None = None,
+                 write_config: str | Path | None = None, participants: Iterable[str] | None = None,
+                 argv: list[str] | None = None, progress=None) -> dict:
+    """Config -> the impact error ladder (JSON-able); recorded in the store's /diagnoses.
+
+    ``model`` is the law to start from (default: the first of ``impact.laws``);
+    ``participants`` restricts the search to some ids; ``write_config`` writes the
+    config with ``impact.laws`` set to the ladder and ``impact.fit: true``.
+    """
+    cfg = load_config(config_path)
+    impact_quantity(cfg)
+    store = Path(store) if store is not None else cfg.output
+    if store.exists():
+        check_store(store)              # fail before the work, not after it
+    start = str(model).strip() if model is not None else cfg.impact.laws[0]
+    _law(start)                         # an unknown law or effect fails here, before the work
+    start = "+".join([_parts(start)[0], *_parts(start)[1]])
+    corridors = estimate_impacts(cfg, participants)
+    table = read_participants(impact_quantity(cfg).impact.participants)
+    cohort = Cohort(tuple(corridors), tuple(corridors.values()), tuple(table[p] for p in corridors))
+    steps = search(cohort, start, progress=progress)
+    out = as_json(steps, cohort, start)
+    laws = [r["law"] for r in out["ladder"]]
+    text = _config_with_laws(cfg, laws, Path(write_config), store) if write_config is not None else None
+    with transaction(store, study=cfg.study, config_text=cfg.text) as f:
+        group = f.require_group("diagnoses")
+        diag = group.create_group(f"{len(group) + 1:03d}")
+        diag.attrs.update({"kind": "impact", "json": json.dumps(out)})
+        write_provenance(f, "diagnose", [cfg.path], cfg.impact.seed, argv)
+    if text is not None:
+        Path(write_config).parent.mkdir(parents=True, exist_ok=True)
+        Path(write_config).write_text(text, encoding="utf-8")
+        out["config"] = str(write_config)
+    return out
+
+
+def _num(x, digits: int = 1) -> str:
+    return "-" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.{digits}f}"
+
+
+def _rows(rows: list[tuple[str, ...]]) -> list[str]:
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    return ["    " + "  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
+
+
+def format_diagnosis(out: dict) -> str:
+    """`seatfit diagnose` on an impact study, as text: the ladder, each rung's candidates, the next config."""
+    head = ("rung", "law", "added", "like", "params") + tuple(f"{m} (%)" for m in METRICS) + ("dBIC",)
+    lines = [f"[[Impact diagnosis]] from {out['start']}: {len(out['participants'])} participants, "
+             "every law fitted to each mean curve; errors are means across participants (%)",
+             "[[Error ladder]]"]
+    rows = [head]
+    for k, r in enumerate(out["ladder"]):
+        rows.append((str(k), r["law"], r["added"], r["like"] or "-", str(r["n_params"]))
+                    + tuple(_num(r["mean"][m]) for m in METRICS) + (_num(r.get("delta_bic")),))
+    lines += _rows(rows)
+    lines += [f"    {k}: {r['added']}: {r['reading']}" for k, r in enumerate(out["ladder"]) if r["reading"]]
+    for s in out["steps"]:
+        lines.append(f"[[Rung {s['rung']}: candidates from {s['from']}]] (best BIC first)")
+        if not s["candidates"]:
+            lines.append("    none: no effect or switch left to try")
+            continue
+        rows = [("law", "added", "like", "params", "Err_RMSE (%)", "Err_corr (%)", "dBIC", "chosen")]
+        for c in s["candidates"]:
+            rows.append((c["law"], c["added"], c["like"] or "-", str(c["n_params"]), _num(c["mean"]["Err_RMSE"]),
+                         _num(c["mean"]["Err_corr"]), _num(c["delta_bic"]), "yes" if c["chosen"] else "no"))
+        lines += _rows(rows)
+    laws = [r["law"] for r in out["ladder"]]
+    if len(laws) > 1:
+        lines.append(f"[[Next]] impact.laws: [{', '.join(laws)}], impact.fit: true "
+                     f"(best: {out['best']}; --write-config PATH writes that config)")
+    else:
+        lines.append(f"[[Next]] no candidate lowers Err_RMSE with dBIC < {SIGNIFICANT_DBIC:g}: "
+                     f"{out['start']} is as far as these effects go")
+    return "\n".join(lines)

@@ -1,0 +1,163 @@
+"""The report's cohort statistics: stored per-session fits -> `seatfit.cohort.stats` -> blocks.
+
+A cohort is a group of per-session fits of one model (with the same effects and
+objective, `tables.fit_label`) spanning at least two subjects. For each, the report shows
+(after the per-magnitude tables of "Parameters across sessions"):
+
+* outlier sessions: robust z of each session's distance to the median FRF of its
+  magnitude; always listed, left out of the statistics only when the config's
+  ``report.cohort.exclude_outliers`` says so;
+* "across" (average of the per-subject fits) against "mean" (the fit of the mean FRF,
+  units ``mean-<magnitude>`` of the same model) per magnitude (the y study's Table 8);
+* the effect of magnitude on each parameter: Friedman across all magnitudes, Wilcoxon
+  matched pairs between each pair, with the direction (Liu & Qiu's Table 3);
+* the stiffness-reduction cases of ``report.cohort.cases`` (Liu & Qiu, section 3.3).
+
+`cohort_statistics` computes (pure, given a model builder); `cohort_blocks` renders.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+from ..cohort import stats
+from ..spectral.frf import FRF
+from .blocks import Heading, Paragraph
+from .data import StoredFit
+from .tables import Table, fmt, per_session_fits
+
+ARROW = {"decrease": "↓", "increase": "↑", "none": "="}
+
+
+@dataclass(frozen=True)
+class Session:
+    """What the statistics need of a session."""
+
+    id: str
+    subject: str
+    magnitude: float | None
+
+
+@dataclass(frozen=True)
+class Cohort:
+    """The statistics of one group of per-session fits (``stats.cohort_statistics``)."""
+
+    label: str
+    statistics: dict
+
+    @property
+    def excluded(self) -> frozenset[str]:
+        return frozenset(self.statistics["excluded"])
+
+
+def cohort_statistics(fits: list[StoredFit], spectra: Mapping[str, Mapping[str, FRF]],
+                      magnitudes: Mapping[str, float | None], subjects: Mapping[str, str],
+                      options: Mapping, model_of: Callable[[StoredFit], object] | None = None,
+                      output_of: Callable[[object], str] | None = None) -> list[Cohort]:
+    """One `Cohort` per group of per-session fits spanning at least two subjects.
+
+    ``options`` is ``stats.report_options(cfg)``; ``model_of(fit)`` builds the fit's
+    model and ``output_of(model)`` names the output whose principal resonance the
+    stiffness-reduction cases compare (both needed only when cases are configured).
+    """
+    sessions = [Session(s, subjects.get(s, ""), magnitudes[s]) for s in magnitudes]
+    mean_units = {f.unit for f in fits if f.unit.startswith("mean-")}
+    means = per_session_fits(fits, mean_units)
+    out = []
+    for label, per_session in sorted(per_session_fits(fits, magnitudes).items()):
+        if len({subjects.get(s, "") for s in per_session}) < 2:
+            continue
+        results = list(per_session.values())
+        model = None
+        if options["cases"] and model_of is not None:
+            model = model_of(results[0])
+        s = stats.cohort_statistics(
+            sessions, spectra, results, quantity=options["quantity"],
+            mean_results=list(means.get(label, {}).values()), model=model,
+            cases=options["cases"], exclude_outliers=options["exclude_outliers"],
+            outlier_z=options["outlier_z"], alpha=options["alpha"], factor=options["factor"],
+            output=output_of(model) if model is not None and output_of else None)
+        out.append(Cohort(label, s))
+    return out
+
+
+def _outlier_table(s: dict) -> Table:
+    rows = [[o["session"], o["magnitude"], fmt(o["distance"]), fmt(o["z"]),
+             "excluded" if o["session"] in s["excluded"] else "kept", o["reason"]]
+            for o in s["outliers"]]
+    return Table(("session", "magnitude (m/s²)", "distance", "robust z", "statistics", "reason"),
+                 tuple(map(tuple, rows)), (False, True, True, True, False, False),
+                 "distance = mean |H − H_median| / median |H_median| over the band; robust z "
+                 "= (d − median d) / (1.4826 MAD) among the sessions of that magnitude.")
+
+
+def _across_table(s: dict) -> Table:
+    table = s["across_vs_mean"]
+    mags = list(table)
+    names = list(next(iter(table.values())))
+    header = ["parameter"] + [f"{h} {m}" for m in mags for h in ("across", "mean", "diff (%)")]
+    rows = [[n] + [fmt(table[m][n][k]) for m in mags for k in ("across", "mean", "diff_pct")]
+            for n in names]
+    return Table(tuple(header), tuple(map(tuple, rows)), (False,) + (True,) * (3 * len(mags)),
+                 "across: the average of the per-subject fits; mean: the fit of the mean "
+                 "FRF at that magnitude (m/s²); diff = 100 (mean − across) / across.")
+
+
+def _effect_table(s: dict) -> Table:
+    effect = s["magnitude_effect"]
+    pairs = [f"{p['from']}→{p['to']}" for p in next(iter(effect.values()))["pairs"]]
+    header = ["parameter", "Friedman p"] + [f"{p} change (%)" for p in pairs] \
+        + [f"{p} p" for p in pairs]
+    rows = []
+    for n, e in effect.items():
+        fr = e["friedman"]["p"] if e["friedman"] else None
+        changes = [f"{ARROW[p['direction']]} {fmt(p['median_change_pct'])}"
+                   + (" *" if p["significant"] else "") for p in e["pairs"]]
+        rows.append([n, fmt(fr)] + changes + [fmt(p["p"]) for p in e["pairs"]])
+    return Table(tuple(header), tuple(map(tuple, rows)),
+                 (False, True) + (False,) * len(pairs) + (True,) * len(pairs),
+                 "change: the median paired change from the lower to the higher magnitude "
+                 f"(↓ decrease, ↑ increase); * Wilcoxon p < {s['alpha']:g}, uncorrected for "
+                 "multiple comparisons.")
+
+
+def _cases_table(mag: str, sc: dict, alpha: float) -> Table:
+    rows = [[case, ", ".join(c["params"]), fmt(c["n"]), fmt(c["f_base_median_hz"]),
+             fmt(c["f_reduced_median_hz"]), fmt(c["shift_median_hz"]), fmt(c["p"]),
+             "yes" if c["significant"] else "no"] for case, c in sc["cases"].items()]
+    compare = "".join(f" {c['a']} vs {c['b']}: larger shift {c['larger_shift']} "
+                      f"(Wilcoxon p {fmt(c['p'])})." for c in sc["compare"])
+    return Table(("case", "parameters", "n", "f0 median (Hz)", "reduced (Hz)", "shift (Hz)",
+                  "Wilcoxon p", f"p < {alpha:g}"), tuple(map(tuple, rows)),
+                 (False, False, True, True, True, True, True, False),
+                 f"At {mag} m/s²: the principal resonance of each subject's fitted model before "
+                 "and after the reduction." + compare)
+
+
+def cohort_blocks(cohort: Cohort, anchor: str) -> list:
+    """The headings, paragraphs and tables of one cohort."""
+    s = cohort.statistics
+    out = [Heading(2, f"Cohort statistics: {cohort.label}", anchor),
+           Paragraph(f"{s['subjects']} subjects × {len(s['magnitudes'])} magnitudes "
+                     f"({s['n_sessions']} per-session fits); outliers judged on {s['quantity']}.")]
+    out.append(Heading(3, "Outlier sessions", f"{anchor}-outliers"))
+    if s["outliers"]:
+        out.append(_outlier_table(s))
+    else:
+        out.append(Paragraph(f"None: no session's robust z exceeds {s['outlier_z']:g}."))
+    if s["excluded"]:
+        out.append(Paragraph("Excluded from the statistics (report.cohort.exclude_outliers): "
+                             + ", ".join(s["excluded"]) + "."))
+    if s["across_vs_mean"]:
+        out.append(Heading(3, "Across vs mean", f"{anchor}-across"))
+        out.append(_across_table(s))
+    if s["magnitude_effect"] and len(s["magnitudes"]) > 1:
+        out.append(Heading(3, "Effect of magnitude", f"{anchor}-magnitude"))
+        out.append(_effect_table(s))
+    for mag, sc in (s.get("sensitivity_cases") or {}).items():
+        if sc["cases"]:
+            out.append(Heading(3, f"Stiffness-reduction cases at {mag} m/s²",
+                               f"{anchor}-cases-{mag}"))
+            out.append(_cases_table(mag, sc, s["alpha"]))
+    return out

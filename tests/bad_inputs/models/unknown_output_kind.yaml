@@ -1,0 +1,16 @@
+about: an output kind that does not exist
+base: estimated
+edit:
+- file:
+    bad.yaml: |
+      name: bad
+      direction: y
+      coordinates: [y1]
+      bodies: {m1: {mass: m, position: y1}}
+      elements: [{type: spring_damper, between: [base, m1], k: k}]
+      outputs: {am: {kind: impedance}}
+      parameters: {m: {value: 1, bounds: [0, 2], units: kg}, k: {value: 1, bounds: [0, 2], units: N/m}}
+- config: {model.name: bad.yaml}
+run: [fit, '{config}']
+exit: 1
+message: 'outputs.am.kind: ''impedance'': expected one of'
