@@ -15,6 +15,7 @@ import numpy as np
 from .config import QuantitySpec, SessionSpec, StudyConfig, TargetSpec, load_config, rerooted
 from .errors import ConfigError, DataError, FitError, StoreError
 from .io.logs import Log, common_clock, make_channel, read_log, si_units
+from .io.files import write_atomic
 from .io.store import check_store, read_group, transaction, write_provenance, write_tree
 from .spectral.frf import FRF, frfs_from_tree, noverlap_for, nperseg_for
 from .spectral.quality import check_apparent_mass, warnings_for
@@ -323,8 +324,8 @@ def diagnose(config_path: str | Path, fit_id: str | None = None, store: str | Pa
             "trends": json.dumps(result.trends), "nonstationary": json.dumps(stationarity),
             "identifiability": json.dumps(result.identifiability)})
         write_provenance(f, "diagnose", [cfg.path], cfg.fit.seed, argv)
-    if text is not None:
-        Path(write_config).write_text(text)
+        if text is not None:        # inside the transaction: if it fails, the store is kept
+            write_atomic(write_config, text)
     out["_notes"] = {"trends": result.trends, "identifiability": result.identifiability,
                      "nonstationary": stationarity,
                      "readings": {s["effect"]: EFFECTS[s["effect"]].reading

@@ -53,6 +53,7 @@ from seatfit.impact.fit import rmse_scale, simulate_reference
 from seatfit.impact.metrics import METRICS, impact_errors
 from seatfit.impact.segment import Corridor
 from seatfit.impact.stage import estimate_impacts, impact_quantity, read_participants, resolve_laws
+from seatfit.io.files import write_atomic
 from seatfit.io.store import check_store, transaction, write_provenance
 from seatfit.models.impact import EFFECTS, ContactLaw, Participant, law_names, participant_values
 
@@ -494,9 +495,9 @@ def run_diagnose(config_path: str | Path, model: str | None = None, store: str |
         diag = group.create_group(f"{len(group) + 1:03d}")
         diag.attrs.update({"kind": "impact", "json": json.dumps(out)})
         write_provenance(f, "diagnose", [cfg.path], cfg.impact.seed, argv)
+        if text is not None:        # inside the transaction: if it fails, the store is kept
+            write_atomic(write_config, text)
     if text is not None:
-        Path(write_config).parent.mkdir(parents=True, exist_ok=True)
-        Path(write_config).write_text(text, encoding="utf-8")
         out["config"] = str(write_config)
     return out
 

@@ -12,13 +12,13 @@ Every file is written to a temporary file in the same folder and renamed into pl
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import yaml
 
 from ..config import load_config
 from ..errors import ConfigError, SeatfitError, StoreError
+from ..io.files import write_atomic
 from ..io.store import check_store, read_group
 from ..models.mechanism import build
 from ..models.spec import load_model
@@ -31,19 +31,6 @@ from .data import fits_from_tree
 
 FORMATS = ("md", "html")
 REPORT_KEYS = ("formats", "coherence_min", "cohort", "fit_sections")
-
-
-def _write_atomic(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.parent / f".{path.name}.{os.getpid()}.tmp"
-    try:
-        with open(tmp, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
 
 
 def _formats(value, where: str) -> tuple[str, ...]:
@@ -217,13 +204,13 @@ def report(config_path, fit=None, all=False, out=None, formats=None, store=None)
     if "md" in formats:
         for f in doc.figures:
             path = folder / render.FIGURE_DIR / f.name
-            _write_atomic(path, f.svg)
+            write_atomic(path, f.svg)
             written["figures"].append(str(path))
         path = folder / "report.md"
-        _write_atomic(path, render.markdown(doc).encode("utf-8"))
+        write_atomic(path, render.markdown(doc).encode("utf-8"))
         written["markdown"] = str(path)
     if "html" in formats:
         path = folder / "report.html"
-        _write_atomic(path, render.html_document(doc).encode("utf-8"))
+        write_atomic(path, render.html_document(doc).encode("utf-8"))
         written["html"] = str(path)
     return written
