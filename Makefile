@@ -33,6 +33,7 @@ bench: install
 sample-data: install
 	$(PY) sample_data/make_sample_data.py
 	$(PY) sample_data/make_impact_data.py
+	$(PY) sample_data/make_localised_data.py
 
 clean:
 	rm -rf $(VENV) results .pytest_cache

@@ -2,15 +2,23 @@
 
 Run: python benchmarks/bench_8dof.py
 
+Issue 7's two speed targets, each with a baseline in this process (the machine is shared:
+compare the ratios, not the seconds):
+
 1. One objective call of the eight-quantity problem (two grids: 0.25-15 Hz and
-   1.5-15 Hz at 0.25 Hz), ms.
+   1.5-15 Hz at 0.25 Hz), ms: one model evaluation on the union of the grids against
+   one per grid (``FitProblem(union_grids=False)``, the path before).
 2. Box's Complex method (Liu & Qiu's re-centring, at most 3 rounds), seed 1, from Table 2
    on noise-free synthetic data at TRUTH (Table 4's k0 for the seven interface and viscera
    stiffnesses, Table 2 for the rest): (a) the five stiffnesses of
-   tests/test_8dof_recovery.py free; (b) all 24 free, maxiter 1500 per run. Reported:
-   wall time, objective calls, final objective, worst relative parameter error.
+   tests/test_8dof_recovery.py free; (b) all 24 free, maxiter 1500 per run -- target
+   under 30 s -- against the path before (one grid per evaluation, one trial point per
+   call). Reported: wall and CPU time, objective calls, final objective, worst relative
+   parameter error.
 3. vertical-8dof-localised-nl at Table 4's kn x 0.5: time-domain simulation (60 s,
-   100 Hz) and equivalent linearisation at 0.25, 0.5, 1.0 m/s^2 rms: wall times.
+   100 Hz) at 0.25, 0.5, 1.0 m/s^2 rms -- target under 0.5 s -- against the relaxation
+   before issue 7's speed work (bench_simulate.simulate_before; best of 3, interleaved),
+   and the equivalent linearisation: wall times.
 """
 
 from __future__ import annotations
@@ -21,8 +29,11 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "tests"))
+sys.path.insert(0, str(HERE))
 
+from bench_simulate import BEFORE, best_of, simulate_before             # noqa: E402
 from seatfit.fit.optimizers import complex_box                         # noqa: E402
 from seatfit.fit.problem import FitProblem, Measured, parameter_set     # noqa: E402
 from seatfit.models.mechanism import build                              # noqa: E402
@@ -33,9 +44,12 @@ from test_8dof_recovery import F_CROSS, F_VERTICAL, TABLE2              # noqa: 
 
 TRUTH = dict(TABLE2, ktz=86423.0, kmz=18873.0, kfz=64537.0, kv=27216.0, ktx=23217.0,
              kmx=18328.0, kfx=20052.0)
+FIT_TARGET_S = 30.0
+SIM_TARGET_S = 0.5
+BEFORE_FIT = {"union_grids": False, "trials_per_call": 1}   # the evaluation before
 
 
-def make_problem(free):
+def make_problem(free, union_grids=True):
     model = build("vertical-8dof-localised")
     measured = []
     for o in model.output_names:
@@ -43,46 +57,87 @@ def make_problem(free):
         measured.append(Measured("synthetic", o, o, FRF(f, model.frf(f, TRUTH, outputs=[o])[o], "kg")))
     ps = parameter_set(model, bounds={n: (TABLE2[n] / 8, TABLE2[n] * 8) for n in free},
                        fixed={n: TRUTH[n] for n in TABLE2 if n not in free})
-    return FitProblem(model, ps, measured, "modphase")
+    return FitProblem(model, ps, measured, "modphase", union_grids=union_grids)
 
 
-def fit(free, **options):
-    prob = make_problem(free)
-    t = time.perf_counter()
-    r = complex_box.minimize(prob, np.random.default_rng(1), **options)
-    wall = time.perf_counter() - t
+def timed(fn):
+    """(result, wall s, CPU s of this process)."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    out = fn()
+    return out, time.perf_counter() - wall, time.process_time() - cpu
+
+
+def fit(free, union_grids=True, label="", **options):
+    prob = make_problem(free, union_grids)
+    r, wall, cpu = timed(lambda: complex_box.minimize(prob, np.random.default_rng(1), **options))
     err = {n: x / TRUTH[n] - 1 for n, x in zip(prob.names, r.x)}
     worst = max(err, key=lambda n: abs(err[n]))
-    print(f"  {len(free):2d} free: {wall:6.1f} s, {r.nfev} calls, E = {r.fun:.3g}, "
-          f"worst {worst} {err[worst]:+.1%}; {r.message}")
+    print(f"  {len(free):2d} free{label}: {wall:6.1f} s (CPU {cpu:5.1f} s), {r.nfev} points, "
+          f"E = {r.fun:.4g}, worst {worst} {err[worst]:+.1%}; {r.message}")
+    return r, wall, err
+
+
+def objective_ms(problems, x, calls=50, rounds=4):
+    """(wall ms, CPU ms) per call of each problem, in interleaved rounds."""
+    wall, cpu = np.zeros(len(problems)), np.zeros(len(problems))
+    for prob in problems:
+        prob.objective(x)
+    for _ in range(rounds):
+        for i, prob in enumerate(problems):
+            _, w, c = timed(lambda: [prob.objective(x) for _ in range(calls)])
+            wall[i] += w
+            cpu[i] += c
+    n = calls * rounds
+    return [(w / n * 1e3, c / n * 1e3) for w, c in zip(wall, cpu)]
 
 
 def main():
-    prob = make_problem(tuple(TABLE2))
-    x = prob.x0[None, :]
-    prob.objective(x)
-    t = time.perf_counter()
-    for _ in range(50):
-        prob.objective(x)
-    print(f"objective call: {(time.perf_counter() - t) / 50 * 1e3:.2f} ms")
+    new, old = make_problem(tuple(TABLE2)), make_problem(tuple(TABLE2), union_grids=False)
+    x = new.x0[None, :]
+    (t_new, c_new), (t_old, c_old) = objective_ms([new, old], x)
+    same = abs(new.objective(x)[0] / old.objective(x)[0] - 1)
+    print(f"objective call: {t_new:.2f} ms (CPU {c_new:.2f}) on the union grid; "
+          f"{t_old:.2f} ms (CPU {c_old:.2f}) one grid at a time: {t_old / t_new:.2f}x; "
+          f"values differ by {same:.1e}")
     print("Complex from Table 2:")
     fit(("ktz", "kmz", "kfz", "kv", "ktx"), ftol=1e-7)
-    fit(tuple(TABLE2), maxiter=1500)
+    r_new, wall_new, err = fit(tuple(TABLE2), maxiter=1500)
+    r_old, wall_old, _ = fit(tuple(TABLE2), label=" (before)", maxiter=1500,
+                             union_grids=BEFORE_FIT["union_grids"],
+                             trials_per_call=BEFORE_FIT["trials_per_call"])
+    off = sorted((n for n in err if abs(err[n]) > 0.01), key=lambda n: -abs(err[n]))
+    print(f"  24-free target < {FIT_TARGET_S:.0f} s: {wall_new:.1f} s "
+          f"({'met' if wall_new < FIT_TARGET_S else 'NOT met'}), {wall_old / wall_new:.2f}x "
+          f"the path before; same result: {np.allclose(r_new.x, r_old.x, rtol=1e-9)}; "
+          f"{len(off)} of 24 parameters off their truth by > 1 %: {', '.join(off)}")
     base = build("vertical-8dof-localised-nl")
     keys = ("ktz", "kmz", "kfz", "ktx", "kmx", "kfx", "kv")
     spec = base.spec.with_values({f"kn_{k}": base.spec.parameters[f"kn_{k}"].value * 0.5 for k in keys})
     model = build(spec)
     soft = softening_elements(model)
+    before = simulate_before()
+    worst = 0.0
     for rms in (0.25, 0.5, 1.0):
         motion = random_excitation(60.0, 100.0, rms, np.random.default_rng(11), (0.25, 30.0))
-        t = time.perf_counter()
-        r = simulate(spec, motion, outputs=["AMzz"])
-        t_td = time.perf_counter() - t
+        simulate(spec, motion, outputs=["AMzz"])           # derivation of the structure
+        runs = [lambda: simulate(spec, motion, outputs=["AMzz"])]
+        if before is not None:
+            runs.append(lambda: before(spec, motion, outputs=["AMzz"]))
+        timings = best_of(*runs)
+        t_td, r = timings[0]
+        worst = max(worst, t_td)
+        line = f"nl {rms} m/s^2: time domain {t_td:.3f} s ({r.iterations} relaxation iterations)"
+        if before is not None:
+            t_old, r_old = timings[1]
+            diff = np.max(np.abs(r.outputs["AMzz"] - r_old.outputs["AMzz"]))
+            line += (f", before ({BEFORE}) {t_old:.3f} s: {t_old / t_td:.1f}x; AMzz differs "
+                     f"by {diff / np.max(np.abs(r_old.outputs['AMzz'])):.0e} of its peak")
         f = np.arange(1, 121) * 0.25
-        t = time.perf_counter()
-        equivalent_parameters(model, model.defaults[None, :], f, np.full(f.size, rms ** 2 / 29.75), soft)
-        print(f"nl {rms} m/s^2: time domain {t_td:.2f} s ({r.iterations} relaxation iterations), "
-              f"linearisation {time.perf_counter() - t:.2f} s")
+        _, t_el, _ = timed(lambda: equivalent_parameters(
+            model, model.defaults[None, :], f, np.full(f.size, rms ** 2 / 29.75), soft))
+        print(f"{line}; linearisation {t_el:.2f} s")
+    print(f"time-domain target < {SIM_TARGET_S} s: worst {worst:.3f} s "
+          f"({'met' if worst < SIM_TARGET_S else 'NOT met'})")
 
 
 if __name__ == "__main__":

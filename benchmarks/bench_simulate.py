@@ -7,14 +7,20 @@ mid-thigh and front-thigh seat springs; viscera, trunk, head, thighs and legs ab
 with quadratic softening (eq. 2) on seven springs, tuned so that the equivalent
 stiffnesses fall by about 15 % at 1 m/s^2 rms. Targets (the simulate issue): linear
 < 0.2 s, nonlinear < 0.5 s. Baselines in this process: scipy.integrate.solve_ivp (RK45,
-rtol 1e-6) on the same equations with the base inputs linear between samples, and the
-plain-numpy fixed-step RK4 (``method="rk4"``), for the ratio. The model derivation (sympy,
-once per model structure, cached) is timed separately.
+rtol 1e-6) on the same equations with the base inputs linear between samples, the
+plain-numpy fixed-step RK4 (``method="rk4"``), and the relaxation as it was before issue
+7's speed work (``simulate_before``: the code of commit BEFORE, read with ``git show``),
+for the ratios. The model derivation (sympy, once per model structure, cached) is timed
+separately.
 """
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import time
+import types
+from pathlib import Path
 
 import numpy as np
 import yaml
@@ -68,6 +74,33 @@ KN = {"ischial": "kn1", "mid_thigh": "kn2", "front_thigh": "kn3", "viscera": "kn
       "lumbar": "kn5", "hip": "kn7", "knee": "kn8"}
 
 
+ROOT = Path(__file__).resolve().parents[1]
+BEFORE = "ab4fff1"      # the last commit before issue 7's speed work
+
+
+def _module_at(commit: str, path: str, name: str) -> types.ModuleType:
+    source = subprocess.run(["git", "show", f"{commit}:{path}"], cwd=ROOT, check=True,
+                            capture_output=True, text=True).stdout
+    module = types.ModuleType(name)
+    module.__file__ = f"{commit}:{path}"
+    sys.modules[name] = module              # dataclasses look their module up
+    exec(compile(source, module.__file__, "exec"), module.__dict__)
+    return module
+
+
+def simulate_before():
+    """``simulate`` as of commit BEFORE (its response.py on its state_space.py), or None
+    where the git history is not at hand."""
+    try:
+        state_space = _module_at(BEFORE, "seatfit/simulate/state_space.py",
+                                 "state_space_before")
+        response = _module_at(BEFORE, "seatfit/simulate/response.py", "response_before")
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    response.DiscreteLTI = state_space.DiscreteLTI
+    return response.simulate
+
+
 def spec_with(kn: dict[str, float]):
     data = dict(MODEL)
     params = {k: {"value": float(v), "bounds": [0, 1e6], "units": "-"} for k, v in
@@ -79,13 +112,17 @@ def spec_with(kn: dict[str, float]):
     return spec_from_dict(data)
 
 
-def best_of(fn, repeats=3):
-    times = []
+def best_of(*fns, repeats=3):
+    """[(best wall time, last result)] of each function, the runs interleaved
+    (a-b-a-b...) so that a shared machine's load changes hit them alike."""
+    times = [[] for _ in fns]
+    outs = [None] * len(fns)
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
+        for i, fn in enumerate(fns):
+            t0 = time.perf_counter()
+            outs[i] = fn()
+            times[i].append(time.perf_counter() - t0)
+    return [(min(t), out) for t, out in zip(times, outs)]
 
 
 def main() -> None:
@@ -94,7 +131,7 @@ def main() -> None:
     t0 = time.perf_counter()
     simulate(linear, motion, lead_in_s=0)          # derivation (sympy) happens here
     derive = time.perf_counter() - t0
-    t_lin, res = best_of(lambda: simulate(linear, motion, lead_in_s=0))
+    [(t_lin, res)] = best_of(lambda: simulate(linear, motion, lead_in_s=0))
     # kn so that each spring softens by ~15 % at this magnitude (statistical linearisation)
     stretches = {}
     probe = spec_with({k: 1e-9 for k in SOFT})
@@ -105,9 +142,15 @@ def main() -> None:
         stretches[name] = 0.15 * k0 / (np.sqrt(8 / np.pi) * sig[name].std())
     nonlinear = spec_with(stretches)
     simulate(nonlinear, motion, lead_in_s=0)       # derivation of the probed structure
-    t_nl, res_nl = best_of(lambda: simulate(nonlinear, motion, lead_in_s=0))
-    t_rk4, res_rk4 = best_of(lambda: simulate(nonlinear, motion, lead_in_s=0, method="rk4"),
-                             repeats=1)
+    old = simulate_before()
+    if old is None:
+        [(t_nl, res_nl)] = best_of(lambda: simulate(nonlinear, motion, lead_in_s=0))
+    else:
+        (t_nl, res_nl), (t_old, res_old) = best_of(
+            lambda: simulate(nonlinear, motion, lead_in_s=0),
+            lambda: old(nonlinear, motion, lead_in_s=0))
+    [(t_rk4, res_rk4)] = best_of(
+        lambda: simulate(nonlinear, motion, lead_in_s=0, method="rk4"), repeats=1)
     # solve_ivp on the same first-order system (the same matrices, inputs linear between
     # samples)
     sys_ = _System(nonlinear, ["am"])
@@ -135,6 +178,12 @@ def main() -> None:
     print(f"  linear, exact FOH + modal recursion : {t_lin:.3f} s   (target < 0.2 s)")
     print(f"  nonlinear, 7 softening springs      : {t_nl:.3f} s   (target < 0.5 s), "
           f"{res_nl.iterations} relaxation iterations")
+    if old is not None:
+        d_old = np.array([res_old.stretch[k] for k in nl.keys])
+        print(f"  nonlinear, relaxation before ({BEFORE}): {t_old:.3f} s, "
+              f"{res_old.iterations} iterations: now {t_old / t_nl:.1f}x faster; max stretch "
+              f"difference {np.max(np.abs(d_nl - d_old)) / np.max(np.abs(d_old)):.1e} "
+              "(relaxation tol 1e-8)")
     print(f"  nonlinear, plain-numpy RK4          : {t_rk4:.2f} s")
     print(f"  scipy solve_ivp RK45 rtol 1e-6      : {t_ivp:.2f} s   ({sol.nfev} evaluations)")
     print(f"  ratio solve_ivp / relaxation        : {t_ivp / t_nl:.0f}x;  "

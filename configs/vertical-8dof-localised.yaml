@@ -18,10 +18,13 @@
 # are only the region the re-centring may reach (three doublings). One fit per session
 # (per subject and magnitude, as the study).
 #
-# Data: ../sample_data/localised/data/ (synthetic multi-output study with the three force
-# plates; column names below) -- NOT YET GENERATED (issue item 5). The plate masses are
-# taken as already subtracted (plate_mass_kg 0): the cross-axis quantities must not have a
-# vertical plate inertia subtracted.
+# Data: ../sample_data/localised/data/, written by sample_data/make_localised_data.py
+# (see sample_data/README.md): a synthetic subject at the three magnitudes, random
+# vertical seat vibration 0.25-30 Hz, 60 s at 200 Hz; one log per run with the seat
+# acceleration, the vertical and fore-aft forces of the three plates and their sums
+# (columns below). The plates' top-plate inertia is already cancelled in the logs
+# (plate_mass_kg 0): the cross-axis quantities must not have a vertical plate inertia
+# subtracted.
 study: vertical-8dof-localised
 output: ../results/vertical-8dof-localised.h5
 sessions:

@@ -61,3 +61,48 @@ def vertical_truth_spec():
     from seatfit.models.spec import load_model
     return apply_effects(load_model(VERTICAL_MODEL),
                          [{"effect": "softening", "at": SOFTENING_ELEMENT, "kn": KN_ISCHIAL}])
+
+
+# ---- localised ----------------------------------------------------------------------
+# localised/ : model ``vertical-8dof-localised-nl`` (Liu & Qiu section 4.5): the seven
+# seat-interface and viscera springs are quadratic softening springs (eq. 2,
+# ``T = k0 d - kn d|d| + c d'``). k0 = Table 4's k0 (the study's 0.25 m/s^2 stiffnesses)
+# but the viscera's (LOCALISED_KV), every other free parameter Table 2's value; kn =
+# LOCALISED_KN_SCALE x Table 4's kn: the full Table 4 kn make the front-thigh spring lose
+# its stiffness at 1.0 m/s^2 here (see tests/test_8dof_nonlinear.py), and so does
+# 0.5 x Table 4 with this study's 1.0 m/s^2 record (the front thigh's stretch passes
+# k0 / (2 kn), where its force peaks, too often); at 0.4 x only its largest peaks do.
+# Two stiffnesses lie outside the Complex method's first bounds (half / double of
+# Table 2): kfz = 64,537 N/m (4.7 x Table 2: two re-centrings) and ktx = 23,217 N/m
+# (2.09 x: one). One subject, 0.25 / 0.5 / 1.0 m/s^2 rms, random vertical 0.25-30 Hz
+# (section 4.5's excitation), 60 s; the statistically linearised stiffnesses fall with
+# magnitude (k_eq / k0 of kfz about 0.95, 0.89, 0.77).
+LOCALISED_MODEL = "vertical-8dof-localised-nl"
+LOCALISED_FIT_MODEL = "vertical-8dof-localised"     # the linear model the config fits
+LOCALISED_SEED = SEED + 2
+LOCALISED_MAGNITUDES = (0.25, 0.5, 1.0)             # unweighted rms, m/s^2 (e1..e3)
+LOCALISED_DURATION_S = 60.0
+LOCALISED_FS_HZ = 200.0
+LOCALISED_BAND_HZ = (0.25, 30.0)                    # flat random excitation band, Hz
+LOCALISED_KN_SCALE = 0.4
+LOCALISED_TABLE2 = dict(
+    ktz=125424, kmz=13734, kfz=13734, kv=27400, ktx=11100, kmx=11100, kfx=11100,
+    ctz=1010, cmz=80, cfz=80, cv=195, ctx=659, cmx=45, cfx=45,
+    kjt=477, kj1=477, kj2=1040, kj3=1210, kj4=10,
+    cjt=6.72, cj1=6.72, cj2=54.4, cj3=8.17, cj4=5)   # the fit's starts (Table 2)
+LOCALISED_TABLE4 = dict(                            # k0 [N/m], kn [N/m^2]
+    ktz=(86423, 5.18e7), kmz=(18873, 5.66e6), kfz=(64537, 3.87e7), ktx=(23217, 6.97e6),
+    kmx=(18328, 1.10e7), kfx=(20052, 1.20e7), kv=(27216, 1.63e7))
+LOCALISED_KV = 34000.0          # N/m: Tables 2 and 4 agree (~27,300); 1.24 x, so a fit moves it
+LOCALISED_PARAMS = {**{k: float(v) for k, v in LOCALISED_TABLE2.items()},
+                    **{k: float(k0) for k, (k0, _) in LOCALISED_TABLE4.items()},
+                    "kv": LOCALISED_KV,
+                    **{f"kn_{k}": LOCALISED_KN_SCALE * kn
+                       for k, (_, kn) in LOCALISED_TABLE4.items()}}
+LOCALISED_OUTSIDE_FIRST_BOUNDS = ("kfz", "ktx")
+
+
+def localised_truth_spec():
+    """The true localised model: vertical-8dof-localised-nl at LOCALISED_PARAMS."""
+    from seatfit.models.spec import load_model
+    return load_model(LOCALISED_MODEL).with_values(LOCALISED_PARAMS)

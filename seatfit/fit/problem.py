@@ -2,8 +2,10 @@
 
 The problem knows nothing of the algorithm (pymoo's split): it gives names, bounds, a
 start, ``objective(X)`` and ``residuals(X)`` for a batch of parameter sets X of shape
-(n_sets, n_vary). One call evaluates the model once per distinct frequency grid for the
-whole batch (a GA generation is one batched eigen-decomposition, not 180 calls).
+(n_sets, n_vary). One call evaluates the model once for the whole batch (a GA generation
+is one batched eigen-decomposition, not 180 calls) on the union of the targets' frequency
+grids, and each target takes its own frequencies from it; with softening elements, once
+per session and grid (each is linearised at its own input level).
 """
 
 from __future__ import annotations
@@ -90,6 +92,32 @@ def resolve_output(model, quantity: str, kind: str, output: str | None) -> str:
                    f"{{quantity: {quantity}, output: {same[-1]}}}")
 
 
+def _evaluation_groups(measured: Sequence[Measured], softening: bool, union_grids: bool
+                       ) -> list[tuple[np.ndarray, list[tuple[int, np.ndarray | None]]]]:
+    """Targets that share one model evaluation: [(frequencies, [(target, take)])].
+
+    ``take`` indexes the target's frequencies in the group's (None: the same grid). With
+    softening elements the model parameters depend on a target's session and grid
+    (:meth:`FitProblem.session_params`), so each (session, grid) is a group of its own;
+    otherwise one group holds every target on the union of the grids (``union_grids``)
+    or each distinct grid is a group.
+    """
+    groups: dict[tuple, list[int]] = {}
+    for i, m in enumerate(measured):
+        grid = np.ascontiguousarray(m.frf.freq_hz).tobytes()
+        key = (grid, m.session) if softening else (grid,) if not union_grids else ()
+        groups.setdefault(key, []).append(i)
+    out = []
+    for indices in groups.values():
+        grids = [measured[i].frf.freq_hz for i in indices]
+        if all(np.array_equal(g, grids[0]) for g in grids):
+            out.append((grids[0], [(i, None) for i in indices]))
+            continue
+        freq = np.unique(np.concatenate(grids))
+        out.append((freq, [(i, np.searchsorted(freq, g)) for i, g in zip(indices, grids)]))
+    return out
+
+
 class FitProblem:
     """Measured targets + a LinearModel + an objective (see module docstring).
 
@@ -103,10 +131,14 @@ class FitProblem:
         measurement's normalised random error e) or "inverse_variance" (by 1/(e |H|)^2:
         with a QE objective the sum is the chi-square of the residuals; the diagnose
         stage's scoring).
+    union_grids : evaluate the model once on the union of the targets' grids (default);
+        False evaluates it once per distinct grid (the slower reference path, kept for
+        the equality test and the benchmark's baseline).
     """
 
     def __init__(self, model, parameters: ParameterSet, measured: Sequence[Measured],
-                 objective: str, objective_options: dict | None = None, weights: str = "none"):
+                 objective: str, objective_options: dict | None = None, weights: str = "none",
+                 *, union_grids: bool = True):
         if not measured:
             raise FitError("fit.targets: nothing to fit; name at least one quantity")
         objectives.get(objective)                   # unknown names: a one-line error
@@ -123,13 +155,7 @@ class FitProblem:
             for m in measured]
         # softening elements are linearised at each session's own input level
         self.softening = softening_elements(model)
-        # one model evaluation per distinct frequency grid (and session, with softening)
-        grids: dict[tuple, tuple[np.ndarray, list[int]]] = {}
-        for i, m in enumerate(measured):
-            key = (np.ascontiguousarray(m.frf.freq_hz).tobytes(),
-                   m.session if self.softening else None)
-            grids.setdefault(key, (m.frf.freq_hz, []))[1].append(i)
-        self._grids = list(grids.values())
+        self._groups = _evaluation_groups(self.measured, bool(self.softening), union_grids)
         self._columns = [model.param_names.index(n) for n in parameters]
         self.n_eval = 0
 
@@ -170,12 +196,13 @@ class FitProblem:
         P = self.model_params(X)
         self.n_eval += len(X)
         out: list[np.ndarray | None] = [None] * len(self.measured)
-        for freq, indices in self._grids:
+        for freq, members in self._groups:
+            indices = [i for i, _ in members]
             wanted = sorted({self.measured[i].output for i in indices})
             frf = self.model.frf(freq, self.session_params(P, indices[0]), outputs=wanted)
-            for i in indices:
-                H = frf[self.measured[i].output]
-                out[i] = H if H.ndim == 2 else H[None, :]
+            for i, take in members:
+                H = np.atleast_2d(frf[self.measured[i].output])
+                out[i] = H if take is None else H[:, take]
         return out
 
     def objective(self, X: np.ndarray) -> np.ndarray:

@@ -98,7 +98,8 @@ def imu_log(fs_sim: float, channels: Mapping[str, np.ndarray], rng: np.random.Ge
 
 def plate_log(fs_sim: float, force_n: Mapping[str, np.ndarray], acc_column: str,
               plate_acc: np.ndarray, rng: np.random.Generator, spec: PlateSpec = PlateSpec(),
-              time_column: str = "t_s") -> pd.DataFrame:
+              time_column: str = "t_s",
+              force_noise_n: Mapping[str, float] | None = None) -> pd.DataFrame:
     """A force-plate log: time (s), the plate acceleration (m/s^2) and forces (N).
 
     Parameters
@@ -109,7 +110,13 @@ def plate_log(fs_sim: float, force_n: Mapping[str, np.ndarray], acc_column: str,
     acc_column : name of the plate accelerometer column.
     plate_acc : plate (base) acceleration, m/s^2.
     rng : source of the bias and noise.
+    force_noise_n : column name -> rms noise of that channel, N, where it differs from
+        ``spec.force_noise_n`` (e.g. the more sensitive fore-aft channels of a plate).
     """
+    noise_n = dict(force_noise_n or {})
+    unknown = sorted(set(noise_n) - set(force_n))
+    if unknown:
+        raise SimulationError(f"force noise given for unknown plate channels {unknown}")
     if abs(fs_sim - spec.fs) > 1e-9 * spec.fs:
         raise SimulationError(f"the force plate records at {spec.fs:g} Hz; simulate at that "
                               f"rate (got {fs_sim:g} Hz)")
@@ -120,7 +127,7 @@ def plate_log(fs_sim: float, force_n: Mapping[str, np.ndarray], acc_column: str,
     for name, force in force_n.items():
         bias = rng.uniform(-spec.force_bias_n, spec.force_bias_n)
         out[name] = (force + spec.plate_mass_kg * plate_acc + bias
-                     + spec.force_noise_n * rng.standard_normal(n))
+                     + noise_n.get(name, spec.force_noise_n) * rng.standard_normal(n))
     return pd.DataFrame(out)
 
 

@@ -12,9 +12,12 @@ schemes integrate it:
 
 * ``"relaxation"`` (default): the residual forces ``phi_j = -(T_j - k_j' d_j)`` are inputs
   of the exactly discretised linear system, held linear between samples, and the whole
-  record is iterated to a fixed point (waveform relaxation with Anderson mixing). Every
-  iteration is one vectorised linear simulation; no Python loop over samples. The result
-  is the fixed-step collocation solution: second order in the step.
+  record is iterated to a fixed point (waveform relaxation with Anderson mixing), starting
+  from the response of the statistically linearised system. Every iteration is one
+  vectorised linear simulation of the residual forces alone (the response to the base
+  motion is computed once); no Python loop over samples. The result is the fixed-step
+  collocation solution: second order in the step. It does not depend on the start or the
+  mixing, only on ``k'``; ``tol`` bounds how far from it the record stops.
 * ``"rk4"``: the classical 4th-order Runge-Kutta method at the sample step, as the
   Liu & Qiu study solved its model (base inputs linear between samples); a Python loop.
 
@@ -228,8 +231,7 @@ def _relaxation(sys_, names, u, v, acc, fs, keep, tol, max_iter, x0):
     count = len(names)
     # 1: the linear response at k0 sets the statistically linearised stiffness
     sig = _linear_pass(sys_, names, nl.k0, u, v, acc, fs, None, x0)
-    delta = sig[count:]
-    sigma = delta[:, keep].std(axis=1)
+    sigma = sig[count:, keep].std(axis=1)
     k_lin = equivalent_stiffness(nl.k0, nl.kn, sigma)
     if np.any(k_lin <= 0.05 * nl.k0):
         bad = [key for key, kl, k0 in zip(nl.keys, k_lin, nl.k0) if kl <= 0.05 * k0]
@@ -240,25 +242,23 @@ def _relaxation(sys_, names, u, v, acc, fs, keep, tol, max_iter, x0):
     r, dw, d0 = sys_.readout(k, forcing, names)
     lti = DiscreteLTI(a, b, 1.0 / fs)
     base_w = np.vstack([u, v])
-    # response to the base inputs alone is fixed; the residual forces are iterated
-    x_base = lti.simulate(np.vstack([base_w, np.zeros((nl.count, u.size))]), x0=x0,
-                          readout=r)
-    lti_phi = lti
+    forces = slice(2, None)                     # the inputs phi_j of the state space
     stretch_rows = slice(count, count + nl.count)
+    # the response to the base inputs alone is fixed; the residual forces are iterated
+    x_base = lti.simulate(base_w, x0=x0, readout=r, inputs=slice(0, 2))
+    # a stretch row of the readout is g q + g_u u: no force feeds through (readout())
+    base_stretch = x_base[stretch_rows] + dw[stretch_rows, :2] @ base_w
+    r_stretch = r[stretch_rows]
 
     def residual_force(d):
         return (k_lin - nl.k0)[:, None] * d + nl.kn[:, None] * d * np.abs(d)
 
     def stretch_of(phi):
-        w = np.vstack([base_w, phi])
-        x_phi = lti_phi.simulate(np.vstack([np.zeros_like(base_w), phi]),
-                                 readout=r[stretch_rows])
-        return x_base[stretch_rows] + x_phi + dw[stretch_rows] @ w
+        return base_stretch + lti.simulate(phi, readout=r_stretch, inputs=forces)
 
-    # Anderson-mixed fixed point on the stretches: d = F(d) (Walker & Ni 2011, type II)
-    depth = 5
-    dx_hist, df_hist = [], []
-    prev_x = prev_f = None
+    # fixed point d = F(d) on the stretches, from the statistically linearised response
+    delta = base_stretch
+    mixing = _Anderson(delta.size, depth=5)
     first = None
     iters = 0
     for iters in range(1, max_iter + 1):
@@ -275,26 +275,13 @@ def _relaxation(sys_, names, u, v, acc, fs, keep, tol, max_iter, x0):
                                   "magnitude")
         if size <= tol * scale:
             break
-        if prev_x is not None:
-            dx_hist.append(x - prev_x)
-            df_hist.append(f - prev_f)
-            if len(dx_hist) > depth:
-                dx_hist.pop(0)
-                df_hist.pop(0)
-        prev_x, prev_f = x, f
-        new = x + f
-        if df_hist:
-            dfm = np.array(df_hist)                       # (m, L): one BLAS product each
-            gamma = np.linalg.lstsq(dfm @ dfm.T, dfm @ f, rcond=1e-12)[0]
-            new -= gamma @ (np.array(dx_hist) + dfm)
-        delta = new.reshape(delta.shape)
+        delta = mixing.step(x, f).reshape(delta.shape)
     else:
         raise SimulationError(f"model {sys_.spec.name}: the nonlinear relaxation did not "
                               f"converge in {max_iter} iterations; use method='rk4'")
     phi = residual_force(delta)
-    w = np.vstack([base_w, phi])
-    x_full = x_base + lti_phi.simulate(np.vstack([np.zeros_like(base_w), phi]), readout=r)
-    sig = x_full + dw @ w + d0[:, None] * acc[None, :]
+    sig = (x_base + lti.simulate(phi, readout=r, inputs=forces) + dw[:, :2] @ base_w
+           + dw[:, forces] @ phi + d0[:, None] * acc[None, :])
     tension_nl = -nl.kn[:, None] * delta * np.abs(delta)
     for i, o in enumerate(names):
         share = nl.output_share[o]
@@ -302,6 +289,41 @@ def _relaxation(sys_, names, u, v, acc, fs, keep, tol, max_iter, x0):
             sig[i] += share @ tension_nl
     sig[stretch_rows] = delta
     return sig, iters
+
+
+class _Anderson:
+    """Anderson mixing for a fixed point ``x = x + f(x)`` (Walker & Ni 2011, type II).
+
+    ``step(x, f)`` returns the next iterate from the last ``depth`` changes of x and f.
+    The history lives in two preallocated (depth, L) arrays, the changes of f (``df``)
+    and of x + f (``s``), used as a ring; the Gram matrix ``df df^T`` gains one row per
+    step. A step costs a few passes over the history, never a copy of it.
+    """
+
+    def __init__(self, size: int, depth: int):
+        self.df = np.empty((depth, size))
+        self.s = np.empty((depth, size))
+        self.gram = np.empty((depth, depth))
+        self.filled = 0             # history rows in use
+        self.row = -1               # the newest one
+        self.prev = None            # (x, f) of the previous step
+
+    def step(self, x: np.ndarray, f: np.ndarray) -> np.ndarray:
+        if self.prev is None:
+            self.prev = x, f
+            return x + f
+        px, pf = self.prev
+        self.prev = x, f
+        depth = self.df.shape[0]
+        self.row = row = (self.row + 1) % depth
+        self.filled = m = min(self.filled + 1, depth)
+        np.subtract(f, pf, out=self.df[row])
+        np.add(x - px, self.df[row], out=self.s[row])
+        # one product gives the new Gram row and the right-hand side df f
+        dots = self.df[:m] @ np.stack([self.df[row], f], axis=1)
+        self.gram[row, :m] = self.gram[:m, row] = dots[:, 0]
+        gamma = np.linalg.lstsq(self.gram[:m, :m], dots[:, 1], rcond=1e-12)[0]
+        return x + f - gamma @ self.s[:m]
 
 
 def _rk4(sys_, names, u, v, acc, fs, x0):

@@ -11,7 +11,9 @@ Control of Dynamic Systems*, section 6.3).
 
 The recursion is not a Python loop over samples. In modal coordinates of ``Phi`` every
 mode is a first-order recursive filter (``scipy.signal.lfilter``, compiled); only one
-mode of each complex-conjugate pair is filtered. If the eigenvectors are ill
+mode of each complex-conjugate pair is filtered. The modal drive of all modes is one
+matrix product, and so is the readout, each taken in blocks of samples
+(:func:`_blocked_product`). If the eigenvectors are ill
 conditioned (repeated or nearly defective eigenvalues) the complex Schur form
 ``Phi = Q T Q^H`` is used instead: ``z = Q^H x`` is solved from the last component up,
 each component a first-order filter driven by the input and the components below it.
@@ -24,6 +26,7 @@ import scipy.linalg
 from scipy import signal
 
 COND_MAX = 1e8      # eigenvector conditioning above which the Schur path is taken
+BLOCK_WORK = 1 << 17    # multiply-adds per block of a product with a short inner dimension
 
 
 def discretise_foh(a: np.ndarray, b: np.ndarray, dt_s: float
@@ -77,48 +80,61 @@ class DiscreteLTI:
             if self.weight.sum() != self.n:           # unpaired complex eigenvalues
                 self.modal = False
         if self.modal:
-            p0, p1 = self.vinv @ self.g0, self.vinv @ self.g1
-            self._p = [np.ascontiguousarray(x) for x in (p0.real, p1.real, p0.imag, p1.imag)]
-            self._real_mode = np.abs(self.lam.imag) <= 1e-12 * max(scale, 1.0)
+            real_mode = np.abs(self.lam.imag) <= 1e-12 * max(scale, 1.0)
+            self._reals = np.flatnonzero(real_mode)
+            self._pairs = np.flatnonzero(~real_mode)      # the complex modes
+            # modal drive d[k] = [P0 P1] [w[k]; w[k+1]]: the real parts of every mode,
+            # then the imaginary parts of the complex ones
+            p01 = np.hstack([self.vinv @ self.g0, self.vinv @ self.g1])
+            self._p = np.vstack([p01.real, p01.imag[self._pairs]])
         if not self.modal:
             self.t, self.q = scipy.linalg.schur(self.phi.astype(complex), output="complex")
 
-    def _modal(self, w: np.ndarray, x0: np.ndarray, r: np.ndarray) -> np.ndarray:
-        """Modal path in real arithmetic on contiguous arrays (BLAS and lfilter only)."""
+    def _modal(self, w: np.ndarray, x0: np.ndarray, r: np.ndarray,
+               inputs: slice | np.ndarray | None) -> np.ndarray:
+        """Modal path in real arithmetic: one product for the drive of every mode, a
+        compiled first-order filter per mode, one product for the readout."""
         count = w.shape[1]
-        p0r, p1r, p0i, p1i = self._p
-        w = np.ascontiguousarray(w)
-        d_re = (p0r @ w)[:, :-1] + (p1r @ w)[:, 1:]
-        d_im = (p0i @ w)[:, :-1] + (p1i @ w)[:, 1:]
+        modes, pairs = self.lam.size, self._pairs
+        p = self._p
+        if inputs is not None:
+            cols = np.arange(self.m)[inputs]
+            p = p[:, np.concatenate([cols, self.m + cols])]
+        d = _blocked_product(p, np.vstack([w[:, :-1], w[:, 1:]]))   # (modes + pairs, N - 1)
         z0 = self.vinv @ x0
-        modes = self.lam.size
-        z_re = np.empty((modes, count))
-        z_im = np.zeros((modes, count))
-        for i, a in enumerate(self.lam):
-            if self._real_mode[i]:
-                z_re[i, 0] = z0[i].real
-                z_re[i, 1:] = signal.lfilter([1.0], [1.0, -a.real], d_re[i],
-                                             zi=[a.real * z0[i].real])[0]
-            else:
-                z = _first_order(a, d_re[i] + 1j * d_im[i], z0[i], count)
-                z_re[i], z_im[i] = z.real, z.imag
+        # rows of z as those of d: real parts of every mode, imaginary parts of the pairs
+        z = np.empty((modes + pairs.size, count))
+        for i in self._reals:
+            a = self.lam[i].real
+            z[i, 0] = z0[i].real
+            z[i, 1:] = signal.lfilter([1.0], [1.0, -a], d[i], zi=[a * z0[i].real])[0]
+        for row, i in enumerate(pairs, start=modes):
+            drive = np.empty(count - 1, complex)
+            drive.real, drive.imag = d[i], d[row]
+            zi = _first_order(self.lam[i], drive, z0[i], count)
+            z[i], z[row] = zi.real, zi.imag
         rb = r @ self.vec
-        return np.ascontiguousarray(rb.real) @ z_re - np.ascontiguousarray(rb.imag) @ z_im
+        return _blocked_product(np.hstack([rb.real, -rb.imag[:, pairs]]), z)
 
     def simulate(self, w: np.ndarray, x0: np.ndarray | None = None,
-                 readout: np.ndarray | None = None) -> np.ndarray:
-        """``readout @ x`` (default the states ``x``), shape (p, N), for inputs ``w`` (m, N).
+                 readout: np.ndarray | None = None,
+                 inputs: slice | np.ndarray | None = None) -> np.ndarray:
+        """``readout @ x`` (default the states ``x``), shape (p, N), for inputs ``w``.
 
-        ``x[0] = x0`` (default 0); the input is linear between samples.
+        ``w`` is (m, N), or (len(inputs), N) with ``inputs`` the indices of the inputs it
+        holds (the others are zero). ``x[0] = x0`` (default 0); the input is linear
+        between samples.
         """
         w = np.asarray(w, dtype=float)
         count = w.shape[1]
         r = np.eye(self.n) if readout is None else np.atleast_2d(readout)
         x0 = np.zeros(self.n) if x0 is None else np.asarray(x0, dtype=float)
         if self.modal:
-            return self._modal(w, x0, r)
+            return self._modal(w, x0, r, inputs)
+        g0, g1 = (self.g0, self.g1) if inputs is None else \
+            (self.g0[:, inputs], self.g1[:, inputs])
         qh = self.q.conj().T
-        drive = qh @ (self.g0 @ w[:, :-1] + self.g1 @ w[:, 1:])
+        drive = qh @ (g0 @ w[:, :-1] + g1 @ w[:, 1:])
         z = np.empty((self.n, count), complex)
         z0 = qh @ x0.astype(complex)
         t = self.t
@@ -128,6 +144,22 @@ class DiscreteLTI:
             if i > 0:        # this component drives the ones above it
                 drive[:i] += t[:i, i, None] * z[i, None, :count - 1]
         return (r @ self.q @ z).real
+
+
+def _blocked_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a @ b`` for a short inner dimension and many columns, in blocks of columns.
+
+    The same arithmetic as one product (each output column is its own dot products),
+    but each block is too small for BLAS to start threads: for these memory-bound shapes
+    (a few dozen rows by thousands of samples) waking threads on a busy machine costs far
+    more than the product (measured on two shared cores: 13 ms against 0.23 ms for
+    16 x 14 by 14 x 6000).
+    """
+    out = np.empty((a.shape[0], b.shape[1]), dtype=np.result_type(a, b))
+    step = max(1, BLOCK_WORK // max(1, a.size))
+    for j in range(0, b.shape[1], step):
+        np.matmul(a, b[:, j:j + step], out=out[:, j:j + step])
+    return out
 
 
 def _first_order(a: complex, drive: np.ndarray, z0: complex, count: int) -> np.ndarray:

@@ -27,8 +27,14 @@ to stop after three repetitions"). The last run's result is returned; it is neve
 worse than the earlier ones because the previous result is a vertex of the new
 complex. ``bounds="problem"`` runs Box once within the problem's bounds.
 
-Each trial point is one objective call (Box's method is sequential); the initial
-complex is one batched call.
+Box's method is sequential, but the trial points of one iteration do not depend on the
+objective values: the reflection, its ``max_halvings`` moves towards the centroid and
+Guin's move towards the best vertex are known before any of them is evaluated. A model
+evaluation costs about the same for one parameter set as for a few (the per-call
+overhead of assembly dominates), so ``trials_per_call`` of them are evaluated in one
+batched call, in order, and the first acceptable one is taken exactly as the one-at-a-time
+method would take it: the same vertices, fewer calls. ``nfev`` counts every evaluated
+point, used or not. The initial complex is one batched call.
 """
 
 from __future__ import annotations
@@ -69,6 +75,7 @@ OPTIONS = {
     "bounds": Option("start", _bounds_mode, "start: half/double of the start (Liu & Qiu) | problem"),
     "max_recentre": Option(3, nonneg_int, "re-centring rounds (Liu & Qiu: 3)"),
     "bound_rtol": Option(1e-3, probability, "'on a bound' tolerance, fraction of the working range"),
+    "trials_per_call": Option(2, positive_int, "trial points of an iteration evaluated per batched call (1: one at a time)"),
 }
 
 
@@ -137,16 +144,12 @@ def box(ev: Evaluator, lo: np.ndarray, hi: np.ndarray, x_start: np.ndarray, opts
         others = np.delete(np.arange(k), w)
         c = V[others].mean(axis=0)
         f_next_worst = F[others].max()
-        ur = np.clip(c + alpha * (c - V[w]), 0.0, 1.0)
-        fr = f(ur)[0]
-        h = 0
-        while (fr >= f_next_worst or not np.isfinite(fr)) and h < H:
-            ur = (ur + c) / 2
-            fr = f(ur)[0]
-            h += 1
-        if fr >= f_next_worst or not np.isfinite(fr):
-            ur = (ur + V[int(np.argmin(F))]) / 2
-            fr = f(ur)[0]
+        # the reflection, its moves half way to the centroid, then half way to the best vertex
+        trials = [np.clip(c + alpha * (c - V[w]), 0.0, 1.0)]
+        for _ in range(H):
+            trials.append((trials[-1] + c) / 2)
+        trials.append((trials[-1] + V[int(np.argmin(F))]) / 2)
+        ur, fr = _first_acceptable(f, trials, f_next_worst, opts["trials_per_call"])
         if np.isfinite(fr):  # accepted even if still the worst, as Box does, so the complex keeps moving
             V[w], F[w] = ur, fr
         trace.append(float(F.min()))
@@ -159,6 +162,17 @@ def box(ev: Evaluator, lo: np.ndarray, hi: np.ndarray, x_start: np.ndarray, opts
             break
     b = int(np.argmin(F))
     return np.clip(lo + V[b] * span, lo, hi), float(F[b]), trace, it, message
+
+
+def _first_acceptable(f, trials: list[np.ndarray], f_next_worst: float, per_call: int):
+    """The first trial point better than the next-worst vertex (the last one if none is),
+    evaluating ``per_call`` points per call, in order. Returns (point, value)."""
+    for start in range(0, len(trials), per_call):
+        batch = trials[start:start + per_call]
+        for ur, fr in zip(batch, f(np.array(batch))):
+            if fr < f_next_worst:        # False for NaN and inf
+                return ur, fr
+    return ur, fr
 
 
 def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
