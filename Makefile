@@ -14,8 +14,11 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[dev,cohort]'
 	touch $(STAMP)
 
+# Two workers (or one per core), each taking whole test files so module fixtures are
+# built once; `make test PYTEST_ARGS=` runs in one process.
+PYTEST_ARGS ?= -n auto --dist loadfile
 test: install
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q $(PYTEST_ARGS)
 
 # The user's loop on the sample lateral study: estimate + fit, diagnose, refit with
 # the suggested effect, report; the objective before and after is printed.

@@ -1,4 +1,5 @@
-"""`make demo` twice gives the same store, dataset by dataset and attribute by attribute.
+"""`make demo`: the loop finds the sample's hidden effect and cuts the error, and running
+it twice gives the same store, dataset by dataset and attribute by attribute.
 
 The two demos run at once (two `make demo DEMO_OUT=...` processes into sibling folders),
 so the test costs about one demo of wall time. Ignored: the timestamps and wall times
@@ -9,16 +10,23 @@ named in IGNORED_ATTRS, nothing else. The output folder itself appears in the pr
 
 from __future__ import annotations
 
+import json
+import math
 import os
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import h5py
 import numpy as np
 import pytest
 
+from seatfit.config import load_config
+
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "sample_data"))
+import truth  # noqa: E402  (the sample data's hidden truth)
 
 # every attribute with one of these names, wherever it sits in the store
 IGNORED_ATTRS = {
@@ -58,11 +66,13 @@ def store_contents(store: Path, out_dir: Path) -> dict:
     return out
 
 
-@pytest.mark.slow
-def test_make_demo_twice_gives_identical_stores(tmp_path):
+@pytest.fixture(scope="module")
+def demos(tmp_path_factory):
+    """Two `make demo` runs at once, into sibling folders a/ and b/."""
     make = shutil.which("make")
     if make is None or not (ROOT / ".venv" / "bin" / "seatfit").exists():
         pytest.skip("needs make and the project's .venv (make install)")
+    tmp_path = tmp_path_factory.mktemp("demo")
     outs = [tmp_path / "a", tmp_path / "b"]          # siblings: the same relative paths
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
     # -o: never reinstall the venv from inside the test (two installs at once would clash)
@@ -72,11 +82,37 @@ def test_make_demo_twice_gives_identical_stores(tmp_path):
     logs = [p.communicate()[0] for p in procs]
     for p, log in zip(procs, logs):
         assert p.returncode == 0, log[-3000:]
+    return outs
 
-    a, b = (store_contents(out / "demo.h5", out) for out in outs)
+
+def test_make_demo_finds_the_hidden_effect_and_cuts_the_error(demos):
+    """Truth: sample_data/truth.py (the generator's input), not the code under test."""
+    out = demos[0]
+    with h5py.File(out / "demo.h5", "r") as f:
+        diagnosis = json.loads(f["diagnoses/001"].attrs["json"])
+        runs = sorted({str(g.attrs["run"]) for g in f["fits"].values()
+                       if str(g.attrs["run"]).startswith("fit-")})
+        refit = [g for g in f["fits"].values() if str(g.attrs["run"]) == runs[-1]]
+        after = sum(float(g.attrs["value"]) for g in refit)
+        assert all("attached_mass" in str(g.attrs["effects"]) for g in refit)
+    top = diagnosis["suggestions"][0]
+    hidden = truth.HIDDEN_EFFECT
+    assert (top["effect"], top["at"]) == (hidden["effect"], hidden["at"])
+    assert top["significant"] and top["reduction"] >= 0.7
+    m, k = top["params"]["m_a_base"], top["params"]["k_a_base"]
+    assert m == pytest.approx(hidden["mass_kg"], rel=0.10)
+    assert math.sqrt(k / m) / (2 * math.pi) == pytest.approx(hidden["f0_hz"], rel=0.10)
+    # the written config, refitted by the demo, gives the same fall of the error
+    assert load_config(out / "demo-suggested.yaml").model.effects[0]["effect"] == "attached_mass"
+    assert refit and after <= 0.3 * diagnosis["baseline"]["value"]
+    assert (out / "demo-report" / "report.html").stat().st_size > 0
+
+
+def test_make_demo_twice_gives_identical_stores(demos):
+    a, b = (store_contents(out / "demo.h5", out) for out in demos)
     assert a.keys() == b.keys()
     assert sum(k.startswith("/fits/") for k in a) > 100     # the demo's fits are in there
     assert [k for k in a if a[k] != b[k]] == []
     # the config diagnose wrote (refitted by the demo) is the same file too
-    assert (outs[0] / "demo-suggested.yaml").read_bytes() == \
-        (outs[1] / "demo-suggested.yaml").read_bytes()
+    assert (demos[0] / "demo-suggested.yaml").read_bytes() == \
+        (demos[1] / "demo-suggested.yaml").read_bytes()

@@ -2,7 +2,6 @@
 
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -10,7 +9,7 @@ import pytest
 from click.testing import CliRunner
 from scipy import optimize
 
-from conftest import shipped_config, write_config
+from conftest import write_config
 from seatfit import pipeline
 from seatfit.cli import main
 from seatfit.config import load_config
@@ -19,10 +18,6 @@ from seatfit.io.store import transaction, write_tree
 from seatfit.models.mechanism import build
 from seatfit.models.spec import load_model
 from seatfit.spectral.frf import FRF
-
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "sample_data"))
-import truth  # noqa: E402  (the sample data's hidden truth)
 
 FREQ = np.arange(2, 81) * 0.125
 MAGNITUDES = (0.3, 0.98, 1.92)
@@ -128,34 +123,6 @@ def test_json_output_has_exactly_the_documented_shape(study):
         assert isinstance(s["significant"], bool) and isinstance(s["params"], dict)
     dbic = [s["delta_bic"] for s in out["suggestions"]]
     assert dbic == sorted(dbic)                   # best first
-
-
-# --- the sample lateral study: the whole loop -------------------------------------------
-
-@pytest.fixture(scope="module")
-def lateral_loop(tmp_path_factory):
-    """run -> diagnose --write-config -> fit the new config, on configs/demo.yaml's data."""
-    folder = tmp_path_factory.mktemp("loop")
-    config, _ = shipped_config("demo.yaml", folder)
-    assert CliRunner().invoke(main, ["run", str(config), "--quiet"]).exit_code == 0
-    suggested = folder / "suggested.yaml"
-    out = pipeline.diagnose(config, write_config=suggested)
-    after = pipeline.fit(suggested)
-    return out, suggested, after
-
-
-def test_sample_lateral_hidden_effect_is_found_and_cuts_the_error(lateral_loop):
-    out, suggested, after = lateral_loop
-    top = out["suggestions"][0]
-    hidden = truth.HIDDEN_EFFECT
-    assert (top["effect"], top["at"]) == (hidden["effect"], hidden["at"])
-    assert top["significant"] and top["reduction"] >= 0.7
-    m, k = top["params"]["m_a_base"], top["params"]["k_a_base"]
-    assert m == pytest.approx(hidden["mass_kg"], rel=0.10)
-    assert math.sqrt(k / m) / (2 * math.pi) == pytest.approx(hidden["f0_hz"], rel=0.10)
-    # the written config refits to the same fall of the error
-    assert sum(s["objective"]["value"] for s in after) <= 0.3 * out["baseline"]["value"]
-    assert load_config(suggested).model.effects[0]["effect"] == "attached_mass"
 
 
 def test_a_record_that_changes_halfway_is_flagged_non_stationary():
