@@ -7,7 +7,9 @@ compare the ratios, not the seconds):
 
 1. One objective call of the eight-quantity problem (two grids: 0.25-15 Hz and
    1.5-15 Hz at 0.25 Hz), ms: one model evaluation on the union of the grids against
-   one per grid (``FitProblem(union_grids=False)``, the path before).
+   one per grid (``FitProblem(union_grids=False)``, the path before), and against the
+   code of commit OVERHEAD_BEFORE (bench_models.code_before: per-call validation of the
+   targets, assembly and output terms built per call) on the same union grid.
 2. Box's Complex method (Liu & Qiu's re-centring, at most 3 rounds), seed 1, from Table 2
    on noise-free synthetic data at TRUTH (Table 4's k0 for the seven interface and viscera
    stiffnesses, Table 2 for the rest): (a) the five stiffnesses of
@@ -33,6 +35,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "tests"))
 sys.path.insert(0, str(HERE))
 
+from bench_models import OVERHEAD_BEFORE, code_before                   # noqa: E402
 from bench_simulate import BEFORE, best_of, simulate_before             # noqa: E402
 from seatfit.fit.optimizers import complex_box                         # noqa: E402
 from seatfit.fit.problem import FitProblem, Measured, parameter_set     # noqa: E402
@@ -49,15 +52,17 @@ SIM_TARGET_S = 0.5
 BEFORE_FIT = {"union_grids": False, "trials_per_call": 1}   # the evaluation before
 
 
-def make_problem(free, union_grids=True):
-    model = build("vertical-8dof-localised")
+def make_problem(free, union_grids=True, code=(build, FitProblem)):
+    """The eight-quantity problem; ``code`` = (build, FitProblem) of the code to time."""
+    build_model, problem_class = code
+    model = build_model("vertical-8dof-localised")
     measured = []
     for o in model.output_names:
         f = F_VERTICAL if o.startswith("AMzz") else F_CROSS
         measured.append(Measured("synthetic", o, o, FRF(f, model.frf(f, TRUTH, outputs=[o])[o], "kg")))
     ps = parameter_set(model, bounds={n: (TABLE2[n] / 8, TABLE2[n] * 8) for n in free},
                        fixed={n: TRUTH[n] for n in TABLE2 if n not in free})
-    return FitProblem(model, ps, measured, "modphase", union_grids=union_grids)
+    return problem_class(model, ps, measured, "modphase", union_grids=union_grids)
 
 
 def timed(fn):
@@ -93,12 +98,24 @@ def objective_ms(problems, x, calls=50, rounds=4):
 
 def main():
     new, old = make_problem(tuple(TABLE2)), make_problem(tuple(TABLE2), union_grids=False)
+    problems = [new, old]
+    before_code = code_before()
+    if before_code is not None:
+        problems.append(make_problem(tuple(TABLE2), code=before_code))
     x = new.x0[None, :]
-    (t_new, c_new), (t_old, c_old) = objective_ms([new, old], x)
+    times = objective_ms(problems, x)
+    (t_new, c_new), (t_old, c_old) = times[:2]
     same = abs(new.objective(x)[0] / old.objective(x)[0] - 1)
     print(f"objective call: {t_new:.2f} ms (CPU {c_new:.2f}) on the union grid; "
           f"{t_old:.2f} ms (CPU {c_old:.2f}) one grid at a time: {t_old / t_new:.2f}x; "
           f"values differ by {same:.1e}")
+    if before_code is not None:
+        (t_b, c_b), before = times[2], problems[2]
+        X = new.x0 * np.random.default_rng(2).uniform(0.5, 2.0, (6, new.x0.size))
+        identical = np.array_equal(new.objective(X), before.objective(X))
+        print(f"  per-call overhead: before ({OVERHEAD_BEFORE}, union grid) {t_b:.2f} ms "
+              f"(CPU {c_b:.2f}): now {c_b / c_new:.2f}x less CPU per call; objective "
+              f"bit-identical on 6 sets: {identical}")
     print("Complex from Table 2:")
     fit(("ktz", "kmz", "kfz", "kv", "ktx"), ftol=1e-7)
     r_new, wall_new, err = fit(tuple(TABLE2), maxiter=1500)

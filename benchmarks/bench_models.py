@@ -6,11 +6,20 @@ Figures are frequency points x parameter sets per second. The naive baseline is 
 user writes: assemble K + jwC - w^2 M and call numpy.linalg.solve once per frequency
 (matrices pre-assembled, so only the solves are timed). Ratios are measured in this
 process. DESIGN.md section 9 targets: >= 30x the naive loop, >= 2e6 points/s (7x7).
+
+Per-call overhead: ms per ``LinearModel.frf`` call of one parameter set, now against the
+code of commit OVERHEAD_BEFORE (its mechanism.py on its linear.py, read with ``git show``),
+the last before assembly from index plans made once per structure and FRF evaluators
+checked once; same process, calls interleaved, best of 5 rounds.
 """
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import time
+import types
+from pathlib import Path
 
 import numpy as np
 import yaml
@@ -76,6 +85,74 @@ PLANAR_7DOF["parameters"] = {k: {"value": v, "bounds": [min(-10.0, 2 * v), max(1
                                  "units": "SI"} for k, v in _P.items()}
 
 
+ROOT = Path(__file__).resolve().parents[1]
+OVERHEAD_BEFORE = "0bbbaf6"   # the last commit before the per-call overhead work
+
+
+def module_at(commit: str, path: str, name: str, package: str) -> types.ModuleType:
+    """The module ``path`` as of ``commit`` (``git show``), its relative imports resolved
+    in ``package`` (so they reach today's modules unless rebound afterwards)."""
+    source = subprocess.run(["git", "show", f"{commit}:{path}"], cwd=ROOT, check=True,
+                            capture_output=True, text=True).stdout
+    module = types.ModuleType(name)
+    module.__file__, module.__package__ = f"{commit}:{path}", package
+    sys.modules[name] = module              # dataclasses look their module up
+    exec(compile(source, module.__file__, "exec"), module.__dict__)
+    return module
+
+
+def code_before():
+    """``(build, FitProblem)`` as of OVERHEAD_BEFORE -- its mechanism.py on its linear.py,
+    its problem.py on its objectives.py -- or None where the git history is not at hand."""
+    try:
+        linear = module_at(OVERHEAD_BEFORE, "seatfit/models/linear.py", "linear_before",
+                           "seatfit.models")
+        mechanism = module_at(OVERHEAD_BEFORE, "seatfit/models/mechanism.py",
+                              "mechanism_before", "seatfit.models")
+        objectives = module_at(OVERHEAD_BEFORE, "seatfit/fit/objectives.py",
+                               "objectives_before", "seatfit.fit")
+        problem = module_at(OVERHEAD_BEFORE, "seatfit/fit/problem.py", "problem_before",
+                            "seatfit.fit")
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    mechanism.Assembled, mechanism.LinearModel = linear.Assembled, linear.LinearModel
+    problem.objectives = objectives
+    return mechanism.build, problem.FitProblem
+
+
+def ms_per_call(fns, calls=200, rounds=5) -> list[float]:
+    """Best-of-rounds ms per call of each function, the rounds interleaved (a-b-a-b) so
+    that a shared machine's load changes hit them alike."""
+    best = [np.inf] * len(fns)
+    for fn in fns:
+        fn()
+    for _ in range(rounds):
+        for i, fn in enumerate(fns):
+            t0 = time.perf_counter()
+            for _ in range(calls):
+                fn()
+            best[i] = min(best[i], (time.perf_counter() - t0) / calls * 1e3)
+    return best
+
+
+def overhead(label, spec, freq_hz, before) -> None:
+    """ms per single-set frf call, now and before (same values, checked bit for bit)."""
+    now = build(spec)
+    p = now.defaults
+    line = f"  {label}, one set, {freq_hz.size} frequencies: "
+    if before is None:
+        [t_now] = ms_per_call([lambda: now.frf(freq_hz, p)])
+        print(line + f"{t_now:.3f} ms/call (no git history: no baseline)")
+        return
+    old = before(spec)
+    t_now, t_old = ms_per_call([lambda: now.frf(freq_hz, p), lambda: old.frf(freq_hz, p)])
+    a, b = now.frf(freq_hz, p), old.frf(freq_hz, p)
+    same = all(np.array_equal(a[k], b[k]) for k in a)
+    print(line + f"{t_now:.3f} ms/call, before ({OVERHEAD_BEFORE}) {t_old:.3f} ms: "
+          f"{t_old / t_now:.2f}x; {freq_hz.size / t_now * 1e3:.3e} points/s; "
+          f"bit-identical: {same}")
+
+
 def best_time(fn, repeat=5) -> float:
     fn()
     times = []
@@ -131,6 +208,14 @@ def main() -> None:
     dense = np.linspace(0.5, 40.0, 2400)
     report("planar 7-dof (7x7), GA population", planar, dense, 180, row7, rng)
     report("planar 7-dof (7x7), one set", planar, dense, 1, row7, rng)
+    loaded = code_before()
+    before = loaded[0] if loaded is not None else None
+    print("per-call overhead (LinearModel.frf, one parameter set):")
+    overhead("lateral-3dof-B (3x3)", "lateral-3dof-B", band, before)
+    overhead("vertical-8dof-localised (8x8), 8 outputs", "vertical-8dof-localised",
+             np.arange(1, 61) * 0.25, before)
+    overhead("planar 7-dof (7x7)", spec_from_dict(PLANAR_7DOF, where="<bench 7-dof>"), dense,
+             before)
 
 
 if __name__ == "__main__":

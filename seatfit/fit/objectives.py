@@ -65,6 +65,7 @@ from seatfit.fit.parameters import choice_error
 __all__ = [
     "Objective",
     "Target",
+    "Total",
     "OBJECTIVES",
     "get",
     "evaluate",
@@ -78,16 +79,12 @@ __all__ = [
 
 
 # -- input checks -------------------------------------------------------------------
-def _check(measured, model, freq_hz, weights):
+def _check_measured(measured, freq_hz, weights):
+    """Validate one target: (measured complex, freq_hz, weights w all ones for None)."""
     measured = np.asarray(measured)
     if measured.ndim != 1 or measured.size < 2:
         raise FitError(f"measured FRF must have shape (n_freq,) with n_freq >= 2, got {measured.shape}")
     n = measured.size
-    model = np.asarray(model)
-    squeeze = model.ndim == 1
-    model2 = np.atleast_2d(model)
-    if model2.ndim != 2 or model2.shape[1] != n:
-        raise FitError(f"model FRF must have shape ({n},) or (n_sets, {n}), got {model.shape}")
     freq_hz = np.asarray(freq_hz, dtype=float)
     if freq_hz.shape != (n,):
         raise FitError(f"freq_hz must have shape ({n},), got {freq_hz.shape}")
@@ -103,7 +100,17 @@ def _check(measured, model, freq_hz, weights):
             raise FitError("weights must be finite and non-negative")
     if not np.all(np.isfinite(measured)):
         raise FitError("measured FRF contains NaN or inf; drop those frequencies first")
-    return measured.astype(complex), model2.astype(complex), freq_hz, w, squeeze
+    return measured.astype(complex), freq_hz, w
+
+
+def _check_model(model, n: int):
+    """Model FRF(s) for a target of n frequencies: ((n_sets, n) complex, was it 1-D)."""
+    model = np.asarray(model)
+    squeeze = model.ndim == 1
+    model2 = np.atleast_2d(model)
+    if model2.ndim != 2 or model2.shape[1] != n:
+        raise FitError(f"model FRF must have shape ({n},) or (n_sets, {n}), got {model.shape}")
+    return model2.astype(complex, copy=False), squeeze
 
 
 def trapezoid_weights(freq_hz: np.ndarray) -> np.ndarray:
@@ -125,8 +132,12 @@ def trapezoid_weights(freq_hz: np.ndarray) -> np.ndarray:
     return q
 
 
-# -- residual functions: each returns (n_sets, m) real ---------------------------------
-def _r_nie(measured, model, freq_hz, w, mode="modulus"):
+# -- residual functions --------------------------------------------------------------
+# Each objective has a *prepare* function: (measured, freq_hz, w, **options) -> residual,
+# where residual(model2d) -> (n_sets, m) real. Everything that depends on the measurement
+# alone (validation of the options, moduli, quadrature and phase weights) is done once in
+# prepare; the residual does only the per-model arithmetic.
+def _p_nie(measured, freq_hz, w, mode="modulus"):
     if mode not in ("modulus", "complex"):
         raise choice_error("objective option mode", mode, ("modulus", "complex"), "mode")
     q = trapezoid_weights(freq_hz)
@@ -135,30 +146,48 @@ def _r_nie(measured, model, freq_hz, w, mode="modulus"):
         raise FitError("nie: the measured FRF is zero everywhere; the normalisation ∫|T_exp|² df is 0")
     s = np.sqrt(q * w / denom)
     if mode == "modulus":
-        return s * (np.abs(model) - np.abs(measured))
-    d = model - measured
-    return np.concatenate([s * d.real, s * d.imag], axis=-1)
+        return _modulus_residual(measured, s)
+    return _complex_residual(measured, s)
 
 
-def _r_qe_complex(measured, model, freq_hz, w):
-    s = np.sqrt(w / measured.size)
-    d = model - measured
-    return np.concatenate([s * d.real, s * d.imag], axis=-1)
+def _p_qe_complex(measured, freq_hz, w):
+    return _complex_residual(measured, np.sqrt(w / measured.size))
 
 
-def _r_qe_modulus(measured, model, freq_hz, w):
-    s = np.sqrt(w / measured.size)
-    return s * (np.abs(model) - np.abs(measured))
+def _p_qe_modulus(measured, freq_hz, w):
+    return _modulus_residual(measured, np.sqrt(w / measured.size))
 
 
-def _r_modphase(measured, model, freq_hz, w, w_mod=1.0, w_phase=None):
+def _p_modphase(measured, freq_hz, w, w_mod=1.0, w_phase=None):
     w_mod = float(w_mod)
     w_phase = float(np.mean(np.abs(measured) ** 2)) if w_phase is None else float(w_phase)
     if not (np.isfinite(w_mod) and w_mod >= 0 and np.isfinite(w_phase) and w_phase >= 0):
         raise FitError(f"modphase: w_mod={w_mod} and w_phase={w_phase} must be finite and >= 0")
-    dmod = np.abs(model) - np.abs(measured)
-    dphase = np.angle(model * np.conj(measured))
-    return np.concatenate([np.sqrt(w_mod * w) * dmod, np.sqrt(w_phase * w) * dphase], axis=-1)
+    s_mod, s_phase = np.sqrt(w_mod * w), np.sqrt(w_phase * w)
+    modulus, conj = np.abs(measured), np.conj(measured)
+
+    def residual(model):
+        dmod = np.abs(model) - modulus
+        dphase = np.angle(model * conj)
+        return np.concatenate([s_mod * dmod, s_phase * dphase], axis=-1)
+    return residual
+
+
+def _complex_residual(measured, s):
+    """``s * [Re d, Im d]`` with ``d = model - measured``."""
+    def residual(model):
+        d = model - measured
+        return np.concatenate([s * d.real, s * d.imag], axis=-1)
+    return residual
+
+
+def _modulus_residual(measured, s):
+    """``s * (|model| - |measured|)``."""
+    modulus = np.abs(measured)
+
+    def residual(model):
+        return s * (np.abs(model) - modulus)
+    return residual
 
 
 def _identity(s):
@@ -172,8 +201,10 @@ class Objective:
     Attributes
     ----------
     name : str
-    residual_fn : callable
-        ``(measured, model2d, freq_hz, w, **options) -> (n_sets, m)`` real.
+    prepare : callable
+        ``(measured, freq_hz, w, **options) -> residual``, with
+        ``residual(model2d) -> (n_sets, m)`` real; checks the options and precomputes
+        what depends on the measurement alone.
     finish : callable
         ``sum of squares -> objective value`` (identity or ``np.sqrt``).
     options : dict
@@ -185,7 +216,7 @@ class Objective:
     """
 
     name: str
-    residual_fn: Callable[..., np.ndarray]
+    prepare: Callable[..., Callable[[np.ndarray], np.ndarray]]
     finish: Callable[[np.ndarray], np.ndarray]
     options: Mapping[str, object] = field(default_factory=dict)
     sum_of_squares: bool = True
@@ -206,13 +237,13 @@ class Objective:
 
 
 OBJECTIVES: dict[str, Objective] = {
-    "nie": Objective("nie", _r_nie, _identity, {"mode": "modulus"}, True,
+    "nie": Objective("nie", _p_nie, _identity, {"mode": "modulus"}, True,
                      "normalised integral error, 7-DOF study eq. (25)"),
-    "qe_complex": Objective("qe_complex", _r_qe_complex, _identity, {}, True,
+    "qe_complex": Objective("qe_complex", _p_qe_complex, _identity, {}, True,
                             "complex-plane quadratic error, y study eq. (3)"),
-    "qe_modulus": Objective("qe_modulus", _r_qe_modulus, _identity, {}, True,
+    "qe_modulus": Objective("qe_modulus", _p_qe_modulus, _identity, {}, True,
                             "modulus quadratic error, x study eq. (10)"),
-    "modphase": Objective("modphase", _r_modphase, np.sqrt, {"w_mod": 1.0, "w_phase": None}, False,
+    "modphase": Objective("modphase", _p_modphase, np.sqrt, {"w_mod": 1.0, "w_phase": None}, False,
                           "weighted modulus-and-phase error, Liu & Qiu eq. (1)"),
 }
 
@@ -236,8 +267,9 @@ def residuals(name, measured, model, freq_hz, weights=None, **options) -> np.nda
     """
     obj = get(name)
     opts = obj.check_options(options)
-    measured, model2, freq_hz, w, squeeze = _check(measured, model, freq_hz, weights)
-    r = obj.residual_fn(measured, model2, freq_hz, w, **opts)
+    measured, freq_hz, w = _check_measured(measured, freq_hz, weights)
+    model2, squeeze = _check_model(model, measured.size)
+    r = obj.prepare(measured, freq_hz, w, **opts)(model2)
     return r[0] if squeeze else r
 
 
@@ -303,42 +335,64 @@ def default_scale(name: str | Objective, measured: np.ndarray) -> float:
     return 1.0
 
 
-def _check_targets(targets, models):
-    if len(targets) == 0:
-        raise FitError("fit.targets is empty; name at least one quantity")
-    if len(targets) != len(models):
-        raise FitError(f"{len(targets)} targets but {len(models)} model responses")
-    for t in targets:
-        if not (np.isfinite(t.scale) and t.scale > 0):
-            raise FitError(f"target {t.name or '?'}: scale={t.scale} must be finite and > 0")
+class Total:
+    """The objective over fixed targets, checked and prepared once; called per model.
+
+    ``Total(name, targets, **options)`` validates the targets, their weights and scales
+    and the options (a FitError names what is wrong), and precomputes each target's
+    residual (see the prepare functions). Then :meth:`residuals` and :meth:`value` take
+    only the model responses -- what an optimiser's objective calls do over and over.
+    """
+
+    def __init__(self, name, targets: Sequence[Target], **options):
+        self.objective = obj = get(name)
+        opts = obj.check_options(options)
+        if len(targets) == 0:
+            raise FitError("fit.targets is empty; name at least one quantity")
+        self._parts = []            # (n_freq, residual function, sqrt(scale))
+        for t in targets:
+            if not (np.isfinite(t.scale) and t.scale > 0):
+                raise FitError(f"target {t.name or '?'}: scale={t.scale} must be finite and > 0")
+            measured, freq_hz, w = _check_measured(t.measured, t.freq_hz, t.weights)
+            self._parts.append((measured.size, obj.prepare(measured, freq_hz, w, **opts),
+                                np.sqrt(t.scale)))
+
+    def residuals(self, models: Sequence[np.ndarray]) -> np.ndarray:
+        """Concatenated residuals ``r_t / sqrt(scale_t)``: (n_sets, Σ m_t), or (Σ m_t,)
+        if every model is 1-D."""
+        if len(models) != len(self._parts):
+            raise FitError(f"{len(self._parts)} targets but {len(models)} model responses")
+        parts = []
+        for (n, residual, root), model in zip(self._parts, models):
+            model2, squeeze = _check_model(model, n)
+            r = residual(model2)
+            parts.append((r[0] if squeeze else r) / root)
+        if len({p.ndim for p in parts}) != 1 or len({p.shape[:-1] for p in parts}) != 1:
+            raise FitError("model responses of the targets must have the same number of parameter sets")
+        return np.concatenate(parts, axis=-1)
+
+    def value(self, models: Sequence[np.ndarray]) -> np.ndarray:
+        """``g(Σ_t SSR_t / scale_t)``: (n_sets,), or 0-d if every model is 1-D."""
+        r = self.residuals(models)
+        return self.objective.finish(np.sum(r * r, axis=-1))
 
 
 def total_residuals(name, targets: Sequence[Target], models: Sequence[np.ndarray], **options) -> np.ndarray:
-    """Concatenated residuals ``r_t / sqrt(scale_t)`` over the targets.
+    """Concatenated residuals ``r_t / sqrt(scale_t)`` over the targets (see :class:`Total`).
 
     Returns
     -------
     ndarray, shape (n_sets, Σ m_t) (or (Σ m_t,) if every model is 1-D).
     """
-    obj = get(name)
-    _check_targets(targets, models)
-    parts = [
-        residuals(obj, t.measured, m, t.freq_hz, t.weights, **options) / np.sqrt(t.scale)
-        for t, m in zip(targets, models)
-    ]
-    if len({p.ndim for p in parts}) != 1 or len({p.shape[:-1] for p in parts}) != 1:
-        raise FitError("model responses of the targets must have the same number of parameter sets")
-    return np.concatenate(parts, axis=-1)
+    return Total(name, targets, **options).residuals(models)
 
 
 def total(name, targets: Sequence[Target], models: Sequence[np.ndarray], **options) -> np.ndarray:
-    """Objective over several targets: ``g(Σ_t SSR_t / scale_t)``.
+    """Objective over several targets: ``g(Σ_t SSR_t / scale_t)`` (see :class:`Total`).
 
     With one target of scale 1 this equals :func:`evaluate`.
     """
-    obj = get(name)
-    r = total_residuals(obj, targets, models, **options)
-    return obj.finish(np.sum(r * r, axis=-1))
+    return Total(name, targets, **options).value(models)
 
 
 def random_error_weights(random_error: np.ndarray) -> np.ndarray:

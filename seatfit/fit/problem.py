@@ -10,7 +10,9 @@ per session and grid (each is linearised at its own input level).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Sequence
 
 import numpy as np
@@ -134,6 +136,9 @@ class FitProblem:
     union_grids : evaluate the model once on the union of the targets' grids (default);
         False evaluates it once per distinct grid (the slower reference path, kept for
         the equality test and the benchmark's baseline).
+
+    A problem does not change after construction (targets a tuple, options read-only),
+    so what its first evaluation prepares (``_prepared``) stays valid.
     """
 
     def __init__(self, model, parameters: ParameterSet, measured: Sequence[Measured],
@@ -146,18 +151,30 @@ class FitProblem:
         self.parameters = parameters
         self.measured = tuple(measured)
         self.objective_name = objective
-        self.objective_options = dict(objective_options or {})
+        self.objective_options = MappingProxyType(dict(objective_options or {}))
         self.weights = weights
         several = len(measured) > 1
-        self.targets = [objectives.Target(
+        self.targets = tuple(objectives.Target(
             m.frf.H, m.frf.freq_hz, _weights(weights, m.frf),
             objectives.default_scale(objective, m.frf.H) if several else 1.0, m.label)
-            for m in measured]
+            for m in measured)
         # softening elements are linearised at each session's own input level
         self.softening = softening_elements(model)
         self._groups = _evaluation_groups(self.measured, bool(self.softening), union_grids)
         self._columns = [model.param_names.index(n) for n in parameters]
         self.n_eval = 0
+
+    @functools.cached_property
+    def _prepared(self) -> tuple[objectives.Total, list]:
+        """The objective over the targets and one FRF evaluator per evaluation group, each
+        checked once (targets, weights, options; frequencies, outputs) and then reused by
+        every call. Made at the first evaluation, not in __init__: a session whose data
+        are bad fails its own fit, as before, not the planning of every fit."""
+        total = objectives.Total(self.objective_name, self.targets, **self.objective_options)
+        evaluators = [self.model.evaluator(freq, sorted({self.measured[i].output
+                                                         for i, _ in members}))
+                      for freq, members in self._groups]
+        return total, evaluators
 
     # the optimiser's view ------------------------------------------------------------
     @property
@@ -196,20 +213,16 @@ class FitProblem:
         P = self.model_params(X)
         self.n_eval += len(X)
         out: list[np.ndarray | None] = [None] * len(self.measured)
-        for freq, members in self._groups:
-            indices = [i for i, _ in members]
-            wanted = sorted({self.measured[i].output for i in indices})
-            frf = self.model.frf(freq, self.session_params(P, indices[0]), outputs=wanted)
+        for (_, members), evaluate in zip(self._groups, self._prepared[1]):
+            frf = evaluate(self.session_params(P, members[0][0]))
             for i, take in members:
-                H = np.atleast_2d(frf[self.measured[i].output])
+                H = frf[self.measured[i].output]
                 out[i] = H if take is None else H[:, take]
         return out
 
     def objective(self, X: np.ndarray) -> np.ndarray:
-        value = objectives.total(self.objective_name, self.targets, self.responses(X),
-                                 **self.objective_options)
+        value = self._prepared[0].value(self.responses(X))
         return np.where(np.isfinite(value), value, np.inf)
 
     def residuals(self, X: np.ndarray) -> np.ndarray:
-        return objectives.total_residuals(self.objective_name, self.targets,
-                                          self.responses(X), **self.objective_options)
+        return self._prepared[0].residuals(self.responses(X))

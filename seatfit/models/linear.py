@@ -184,47 +184,25 @@ class LinearModel:
             output name -> complex array (n_freq,) for one parameter set, or
             (n_sets, n_freq). Convention ``exp(+j w t)``: output/input amplitude ratio.
         """
+        evaluate = self.evaluator(freq_hz, outputs, method=method)
+        array, single = self.param_array(params)
+        result = evaluate(array)
+        return {name: h[0] for name, h in result.items()} if single else result
+
+    def evaluator(self, freq_hz, outputs: Sequence[str] | None = None, *,
+                  method: str = "auto") -> "FrfEvaluator":
+        """:meth:`frf` at fixed frequencies and outputs, checked once: the evaluator takes
+        an (n_sets, n_par) parameter array and returns output -> (n_sets, n_freq)."""
         names = list(self.output_names if outputs is None else outputs)
         self._check_outputs(names)
         if method not in ("auto", "modal", "solve"):
             raise ModelError(f"{method=} must be one of 'auto', 'modal', 'solve'")
-        freq = np.atleast_1d(np.asarray(freq_hz, dtype=float))
+        freq = np.atleast_1d(np.array(freq_hz, dtype=float))      # a copy: fixed from here
         if freq.ndim != 1 or freq.size == 0 or not np.all(np.isfinite(freq)) or \
                 np.any(freq <= 0):
             raise ModelError("freq_hz must be a non-empty 1-D array of finite frequencies "
                              "> 0 Hz")
-        array, single = self.param_array(params)
-        asm = self._assemble(array, names)
-        s = 2j * np.pi * freq
-        terms: list[Term] = []
-        layout: dict[str, tuple[list[tuple[int, int]], list[tuple[int, int]] | None]] = {}
-        for name in names:
-            num, den = asm.outputs[name]
-            entry = []
-            for group in (num, den):
-                if group is None:
-                    entry.append(None)
-                    continue
-                entry.append([(p, len(terms) + i) for i, (p, _, _) in enumerate(group)])
-                terms.extend(group)
-            layout[name] = (entry[0], entry[1])
-        cmat = np.stack([c for _, c, _ in terms], axis=1)        # (S, T, n)
-        dvec = np.stack([d for _, _, d in terms], axis=1)        # (S, T)
-        values = _coordinate_functionals(asm, cmat, s, method)  # (S, T, F)
-        values += dvec[:, :, None]
-        powers = {0: 1.0, -1: 1.0 / s, -2: 1.0 / s ** 2}
-        result = {}
-        for name, (num, den) in layout.items():
-            top = sum(powers[p] * values[:, t] for p, t in num)
-            if den is not None:
-                bottom = sum(powers[p] * values[:, t] for p, t in den)
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    top = top / bottom
-            top = np.broadcast_to(top, (array.shape[0], freq.size)).astype(complex)
-            if name in asm.delays:      # a pure delay tau: phase -w tau
-                top = top * np.exp(-s[None, :] * asm.delays[name][:, None])
-            result[name] = top[0] if single else top
-        return result
+        return FrfEvaluator(self, freq, tuple(names), method)
 
     # ---- modes ------------------------------------------------------------------
     def poles(self, params=None) -> np.ndarray:
@@ -280,6 +258,56 @@ class LinearModel:
         if not single:
             raise ModelError(f"model {self.name}: modes take one parameter set")
         return array[0]
+
+
+class FrfEvaluator:
+    """Frequency responses of chosen outputs at fixed frequencies (see
+    :meth:`LinearModel.evaluator`); frequencies, outputs and method are checked once.
+
+    ``evaluator(P)`` with P of shape (n_sets, n_par) in ``param_names`` order returns
+    output name -> complex (n_sets, n_freq), the values :meth:`LinearModel.frf` gives.
+    """
+
+    def __init__(self, model: LinearModel, freq_hz: np.ndarray, outputs: tuple[str, ...],
+                 method: str):
+        self.model = model
+        self.freq_hz = freq_hz
+        self.outputs = outputs
+        self.method = method
+        self._s = 2j * np.pi * freq_hz
+        self._powers = {0: 1.0, -1: 1.0 / self._s, -2: 1.0 / self._s ** 2}
+
+    def __call__(self, params: np.ndarray) -> dict[str, np.ndarray]:
+        array, _ = self.model.param_array(params)
+        asm = self.model._assemble(array, self.outputs)
+        s, powers = self._s, self._powers
+        terms: list[Term] = []
+        layout: dict[str, tuple[list[tuple[int, int]], list[tuple[int, int]] | None]] = {}
+        for name in self.outputs:
+            num, den = asm.outputs[name]
+            entry = []
+            for group in (num, den):
+                if group is None:
+                    entry.append(None)
+                    continue
+                entry.append([(p, len(terms) + i) for i, (p, _, _) in enumerate(group)])
+                terms.extend(group)
+            layout[name] = (entry[0], entry[1])
+        cmat = np.stack([c for _, c, _ in terms], axis=1)        # (S, T, n)
+        dvec = np.stack([d for _, _, d in terms], axis=1)        # (S, T)
+        values = _coordinate_functionals(asm, cmat, s, self.method)  # (S, T, F)
+        values += dvec[:, :, None]
+        result = {}
+        for name, (num, den) in layout.items():
+            top = sum(powers[p] * values[:, t] for p, t in num)     # (S, F) complex
+            if den is not None:
+                bottom = sum(powers[p] * values[:, t] for p, t in den)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    top = top / bottom
+            if name in asm.delays:      # a pure delay tau: phase -w tau
+                top = top * np.exp(-s[None, :] * asm.delays[name][:, None])
+            result[name] = top
+        return result
 
 
 def _coordinate_functionals(asm: Assembled, cmat: np.ndarray, s: np.ndarray,

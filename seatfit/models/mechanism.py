@@ -27,14 +27,14 @@ group of elements it is the force the elements pass into the non-supported end.
 from __future__ import annotations
 
 import json
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 import sympy as sp
 from sympy.parsing.sympy_parser import parse_expr
 
 from seatfit.errors import ModelError
-from seatfit.models.linear import Assembled, LinearModel
+from seatfit.models.linear import Assembled, LinearModel, Term
 from seatfit.models.spec import ModelSpec, load_model
 
 _CACHE: dict[str, "_Derivation"] = {}
@@ -112,25 +112,39 @@ class _Registry:
         self.exprs.extend(sp.sympify(v) for v in matrix)
         return start, len(matrix), ((len(matrix),) if vector else matrix.shape)
 
+    @staticmethod
+    def index(handles, shape: tuple[int, ...] | None = None) -> np.ndarray:
+        """Column indices of the values of one handle (its shape), or of a list of handles
+        of one ``shape`` (``(len(handles), *shape)``): ``evaluate(P)[:, index]`` gathers
+        them in one take."""
+        if isinstance(handles, tuple):
+            start, size, shape = handles
+            return np.arange(start, start + size).reshape(shape)
+        return np.array([np.arange(h[0], h[0] + h[1]) for h in handles],
+                        dtype=np.intp).reshape((len(handles), *shape))
+
     def compile(self) -> None:
         index = {s: i for i, s in enumerate(self.psyms)}
-        self.const_idx, self.const_val, self.copy_idx, self.copy_col = [], [], [], []
-        self.func_idx, func_exprs = [], []
+        const_idx, const_val, copy_idx, copy_col, func_idx, func_exprs = [], [], [], [], [], []
         for i, e in enumerate(self.exprs):
             if not e.free_symbols:
-                self.const_idx.append(i)
-                self.const_val.append(float(e))
+                const_idx.append(i)
+                const_val.append(float(e))
             elif e in index:
-                self.copy_idx.append(i)
-                self.copy_col.append(index[e])
+                copy_idx.append(i)
+                copy_col.append(index[e])
             else:
-                self.func_idx.append(i)
+                func_idx.append(i)
                 func_exprs.append(e)
+        self.const_idx, self.const_val = np.array(const_idx, np.intp), np.array(const_val)
+        self.copy_idx, self.copy_col = np.array(copy_idx, np.intp), np.array(copy_col, np.intp)
+        self.func_idx = np.array(func_idx, np.intp)
         self.func = sp.lambdify(self.psyms, func_exprs, modules="numpy", cse=True) \
             if func_exprs else None
         self.size = len(self.exprs)
 
     def evaluate(self, params: np.ndarray) -> np.ndarray:
+        """All registered expressions for (n_sets, n_par) parameters: (n_sets, size)."""
         n_sets = params.shape[0]
         out = np.empty((n_sets, self.size))
         out[:, self.const_idx] = self.const_val
@@ -138,8 +152,8 @@ class _Registry:
         if self.func is not None:
             with np.errstate(all="ignore"):
                 values = self.func(*params.T)
-            for i, v in zip(self.func_idx, values):
-                out[:, i] = v
+            # every compiled expression holds a parameter, so each value is (n_sets,)
+            out[:, self.func_idx] = np.asarray(values, dtype=float).T
         return out
 
 
@@ -274,6 +288,76 @@ class _Derivation:
                         h["a"] = reg.add(self.ang[node], vector=True)
             self.h_out[o.name] = h
         reg.compile()
+        self._gather_plan()
+
+    def _gather_plan(self) -> None:
+        """Index arrays into the registry's values and the constant parts of assembly, made
+        once per structure, so that :meth:`assemble` is a few takes and batched products."""
+        index, n, dim = self.reg.index, len(self.q), self.dim
+        bodies = list(self.h_body.values())
+        rotating = [h for h in bodies if "I" in h]
+        self.i_mass = index([h["m"] for h in bodies], ())                   # (B,)
+        self.i_jac = index([h["J"] for h in bodies], (dim, n))              # (B, dim, n)
+        self.i_inertia = index([h["I"] for h in rotating], ())             # (R,)
+        self.i_angle = index([h["a"] for h in rotating], (n,))             # (R, n)
+        # the mass matrix adds body by body, translation then rotation: the order of the
+        # terms [translations of B bodies, rotations of R bodies]
+        order, r = [], 0
+        for i, h in enumerate(bodies):
+            order.append(i)
+            if "I" in h:
+                order.append(len(bodies) + r)
+                r += 1
+        self.mass_order = np.array(order, dtype=np.intp)
+        self.i_rigid = index(list(self.h_rigid.values()), ())              # (n_rigid,)
+        elems = self.h_elem
+        self.i_k, self.i_c, self.i_eta = (index([h[key] for h in elems], ())
+                                          for key in ("k", "c", "eta"))  # (E,)
+        self.torsional = np.array([j for j, h in enumerate(elems) if "g" in h], np.intp)
+        self.translational = np.array([j for j, h in enumerate(elems) if "g" not in h],
+                                      np.intp)
+        trans = [elems[j] for j in self.translational]
+        self.i_g = index([elems[j]["g"] for j in self.torsional], (n,))    # (E_t, n)
+        self.i_dir = index([h["d"] for h in trans], (dim,))                # (E_s, dim)
+        self.i_djac = index([h["dJ"] for h in trans], (dim, n))            # (E_s, dim, n)
+        # base displacement of end B minus end A per unit u (each row 0 or +-e_base)
+        self.ju_diff = np.array([self.ju(self.spec.elements[j].between[1]) -
+                                 self.ju(self.spec.elements[j].between[0])
+                                 for j in self.translational]).reshape(len(trans), dim)
+        self.unit_row = {int(j): r for r, j in enumerate(self.translational)}
+        self.out_plan = {o.name: self._output_plan(o) for o in self.spec.outputs.values()}
+
+    def _output_plan(self, o) -> dict:
+        """What one output's terms need, resolved from its spec once (see _output_terms)."""
+        keys = {e.key: j for j, e in enumerate(self.spec.elements)}
+        handles = self.h_out[o.name]
+        plan: dict = {"tau": handles.get("tau")}
+        if not self.spec.planar:
+            plan["axis"] = np.ones((1, 1))
+        elif isinstance(o.direction, tuple):
+            plan["axis"] = None                  # a direction of the parameters, per set
+        else:
+            plan["axis"] = np.array([{"x": [1.0, 0.0], "z": [0.0, 1.0]}.get(
+                o.direction, self.e_base)], dtype=float)
+        if o.across is not None:
+            plan["across"] = keys[o.across]
+        if o.kind == "apparent_mass" and o.elements is None:
+            # links to fixed ground: sigma = +1 when end B is on the ground
+            plan["ground"] = [(self.unit_row[j], j, 1.0 if e.between[1] in self.on_ground
+                               else -1.0)
+                              for j, e in enumerate(self.spec.elements)
+                              if j in self.unit_row and
+                              any(x in self.on_ground for x in e.between)]
+        elif o.kind == "apparent_mass":
+            # force passed by a group of elements into the non-supported end
+            support = self.on_base | self.on_ground
+            group = [keys[key] for key in o.elements]
+            ends = [self.spec.elements[j].between for j in group]
+            plan["group"] = np.array(group, dtype=np.intp)
+            plan["group_rows"] = np.array([self.unit_row[j] for j in group], dtype=np.intp)
+            plan["group_sign"] = np.array([1.0 if (b in support and a not in support)
+                                           else -1.0 for a, b in ends])
+        return plan
 
     def linear_model(self, spec: ModelSpec) -> LinearModel:
         kinds = {o.name: o.kind for o in spec.outputs.values()}
@@ -291,122 +375,177 @@ class _Derivation:
         """Numeric M, C, K, b_k, b_c and output terms for (n_sets, n_par) parameters."""
         vals = self.reg.evaluate(params)
         n_sets, n = params.shape[0], len(self.q)
-
-        def get(handle):
-            start, size, shape = handle
-            return vals[:, start:start + size].reshape((n_sets, *shape))
-
-        m = np.zeros((n_sets, n, n))
-        bodies = {}
-        for name, h in self.h_body.items():
-            mass, jac = get(h["m"]), get(h["J"])
-            bodies[name] = (mass, jac)
-            m += mass[:, None, None] * np.einsum("sdi,sdj->sij", jac, jac)
-            if "I" in h:
-                ang = get(h["a"])
-                m += get(h["I"])[:, None, None] * ang[:, :, None] * ang[:, None, :]
-        kv = np.stack([get(h["k"]) for h in self.h_elem], axis=1) if self.h_elem else \
-            np.zeros((n_sets, 0))
-        cv = np.stack([get(h["c"]) for h in self.h_elem], axis=1) if self.h_elem else \
-            np.zeros((n_sets, 0))
+        mass, jac = vals[:, self.i_mass], vals[:, self.i_jac]          # (S, B), (S, B, d, n)
+        angle = vals[:, self.i_angle]                                    # (S, R, n)
+        terms = np.concatenate([
+            mass[:, :, None, None] * np.einsum("sbdi,sbdj->sbij", jac, jac),
+            vals[:, self.i_inertia][:, :, None, None] * angle[:, :, :, None]
+            * angle[:, :, None, :]], axis=1)[:, self.mass_order]
+        m = _ordered_sum(terms)                  # body by body, translation then rotation
+        kv, cv, eta = vals[:, self.i_k], vals[:, self.i_c], vals[:, self.i_eta]   # (S, E)
         g = np.zeros((n_sets, len(self.h_elem), n))
         gu = np.zeros((n_sets, len(self.h_elem)))
-        unit = {}
-        for j, (e, h) in enumerate(zip(self.spec.elements, self.h_elem)):
-            if "g" in h:
-                g[:, j] = get(h["g"])
-                continue
-            nhat = self._unit(get(h["d"]), f"elements[{j}] ({e.key})")
-            unit[j] = nhat
-            g[:, j] = np.einsum("sd,sdn->sn", nhat, get(h["dJ"]))
-            gu[:, j] = nhat @ (self.ju(e.between[1]) - self.ju(e.between[0]))
-        eta = np.stack([get(h["eta"]) for h in self.h_elem], axis=1) if self.h_elem else \
-            np.zeros((n_sets, 0))
+        g[:, self.torsional] = vals[:, self.i_g]
+        unit = self._unit(vals[:, self.i_dir])                           # (S, E_s, d)
+        g[:, self.translational] = np.einsum("sed,sedn->sen", unit, vals[:, self.i_djac])
+        gu[:, self.translational] = np.einsum("sed,ed->se", unit, self.ju_diff)
         if np.any(eta != 0):        # hysteretic damping: complex stiffness k (1 + j eta)
             kv = kv * (1.0 + 1j * eta)
         k_mat = np.einsum("se,sei,sej->sij", kv, g, g)
         c_mat = np.einsum("se,sei,sej->sij", cv, g, g)
         if self.h_gravity is not None:
-            grav = get(self.h_gravity)
-            for name, h in self.h_body.items():
-                k_mat += (get(h["m"]) * grav)[:, None, None] * get(h["H"])
+            grav = vals[:, self.reg.index(self.h_gravity)]
+            for h in self.h_body.values():
+                k_mat += (vals[:, self.reg.index(h["m"])] * grav)[:, None, None] * \
+                    vals[:, self.reg.index(h["H"])]
         b_k = 0.0 - np.einsum("se,se,sen->sn", kv, gu, g)
         b_c = 0.0 - np.einsum("se,se,sen->sn", cv, gu, g)
-        terms = {name: self._output_terms(self.spec.outputs[name], get, bodies, kv, cv, g, gu,
-                                          unit, n_sets) for name in outputs}
-        delays = {name: get(self.h_out[name]["tau"]) for name in outputs
-                  if "tau" in self.h_out[name]}
+        parts = _Parts(vals, mass, jac, kv, cv, g, gu, unit)
+        grouped = [name for name in outputs if "group" in self.out_plan[name]]
+        terms = self._group_terms(grouped, parts)
+        terms.update({name: self._output_terms(self.spec.outputs[name], parts)
+                      for name in outputs if name not in terms})
+        delays = {name: vals[:, self.out_plan[name]["tau"][0]] for name in outputs
+                  if self.out_plan[name]["tau"] is not None}
         return Assembled(m, c_mat, k_mat, b_k, b_c, terms, delays)
 
-    def _unit(self, vec: np.ndarray, what: str) -> np.ndarray:
-        norm = np.sqrt(np.einsum("sd,sd->s", vec, vec))
-        if not (norm.min() > 0 and np.isfinite(norm.max())):
-            raise ModelError(f"{self.where}: {what}: zero or undefined direction at the "
+    def _unit(self, vec: np.ndarray, what: Sequence[str] | None = None) -> np.ndarray:
+        """Unit vectors of (S, E, d) directions; a zero or undefined one is a ModelError
+        naming ``what[e]`` (default: the translational element)."""
+        norm = np.sqrt(np.einsum("sed,sed->se", vec, vec))
+        bad = ~(np.isfinite(norm) & (norm > 0)).all(axis=0)
+        if bad.any():
+            e = int(np.flatnonzero(bad)[0])
+            if what is None:
+                j = int(self.translational[e])
+                name = f"elements[{j}] ({self.spec.elements[j].key})"
+            else:
+                name = what[e]
+            raise ModelError(f"{self.where}: {name}: zero or undefined direction at the "
                              f"reference configuration")
-        return vec / norm[:, None]
+        return vec / norm[:, :, None]
 
-    def _axis(self, o, get, n_sets) -> np.ndarray:
-        if not self.spec.planar:
-            return np.ones((n_sets, 1))
-        if isinstance(o.direction, tuple):
-            return self._unit(get(self.h_out[o.name]["e"]), f"outputs.{o.name}.direction")
-        axis = {"x": [1.0, 0.0], "z": [0.0, 1.0]}.get(o.direction, self.e_base)
-        return np.broadcast_to(np.asarray(axis, dtype=float), (n_sets, 2))
+    def _axis(self, o, parts: "_Parts") -> np.ndarray:
+        """The output's measuring axis: (1, d) constant, or (S, d) for a direction of the
+        parameters."""
+        axis = self.out_plan[o.name]["axis"]
+        if axis is not None:
+            return axis
+        vec = parts.vals[:, self.reg.index(self.h_out[o.name]["e"])]
+        return self._unit(vec[:, None, :], [f"outputs.{o.name}.direction"])[:, 0]
 
-    def _output_terms(self, o, get, bodies, kv, cv, g, gu, unit, n_sets):
-        """Numerator and denominator terms (power, c, d) of one output (see linear.py)."""
-        n = len(self.q)
-        zero_d = np.zeros(n_sets)
+    def _along(self, jac: np.ndarray, axis: np.ndarray, node: str) -> Term:
+        """The acceleration of a node along ``axis`` per unit base acceleration."""
+        return (0, np.einsum("sd,sdn->sn", axis, jac),
+                np.zeros(jac.shape[0]) + axis @ self.ju(node))
 
-        def along(jac, axis, node):
-            return (0, np.einsum("sd,sdn->sn", axis, jac), axis @ self.ju(node))
+    def _output_terms(self, o, parts: "_Parts"):
+        """Numerator and denominator terms (power, c, d) of one output (see linear.py).
 
-        handles = self.h_out[o.name]
-        keys = {e.key: j for j, e in enumerate(self.spec.elements)}
+        ``axis`` is (1, d) or (S, d) (einsum broadcasts the 1); ``along`` projects a
+        node's Jacobian on it."""
+        n_sets, n = parts.vals.shape[0], len(self.q)
+        plan, handles = self.out_plan[o.name], self.h_out[o.name]
+
+        def jac_of(handle):
+            return parts.vals[:, self.reg.index(handle)]
+
+        along = self._along
+
         if o.kind == "deflection":     # stretch g.q + gu.u per unit base acceleration
-            j = keys[o.across]
-            return [(-2, g[:, j], gu[:, j])], None
+            j = plan["across"]
+            return [(-2, parts.g[:, j], parts.gu[:, j])], None
         if o.kind == "transmissibility" and o.across is not None:
-            j = keys[o.across]
+            j = plan["across"]
             a, b = self.spec.elements[j].between
-            h = self.h_elem[j]
-            return ([along(get(h["JB"]), unit[j], b)], [along(get(h["JA"]), unit[j], a)])
+            h, axis = self.h_elem[j], parts.unit[:, self.unit_row[j]]
+            return ([along(jac_of(h["JB"]), axis, b)], [along(jac_of(h["JA"]), axis, a)])
         if o.kind == "transmissibility" and o.direction == "rotation":
-            return [(0, get(handles["a"]), zero_d)], None
-        axis = self._axis(o, get, n_sets)
-        den = [along(get(handles[o.reference]), axis, o.reference)] if o.reference else None
+            return [(0, jac_of(handles["a"]), np.zeros(n_sets))], None
+        axis = self._axis(o, parts)
+        den = [along(jac_of(handles[o.reference]), axis, o.reference)] if o.reference else None
         if o.kind == "transmissibility":
             node = o.body or o.point
-            return [along(get(handles[node]), axis, node)], den
-        dtype = kv.dtype            # complex with hysteretic damping
-        c2, d2 = np.zeros((n_sets, n), dtype), np.zeros(n_sets, dtype)
-        c1, d1 = np.zeros((n_sets, n)), np.zeros(n_sets)
-        if o.elements is None:        # base interface: momentum balance
-            c0, d0 = np.zeros((n_sets, n)), zero_d.copy()
-            for mass, jac in bodies.values():
-                c0 += mass[:, None] * np.einsum("sd,sdn->sn", axis, jac)
-            for h in self.h_rigid.values():
-                d0 += get(h) * (axis @ self.e_base)
-            for j, e in enumerate(self.spec.elements):
-                ends = [x in self.on_ground for x in e.between]
-                if j not in unit or not any(ends):
-                    continue
-                # force of a ground link on the system: +T n on end A, -T n on end B
-                sigma = 1.0 if ends[1] else -1.0
-                t = -sigma * np.einsum("sd,sd->s", unit[j], axis)
-                c2 += (t * kv[:, j])[:, None] * g[:, j]
-                c1 += (t * cv[:, j])[:, None] * g[:, j]
-            return [(0, c0, d0), (-1, c1, d1), (-2, c2, d2)], den
-        support = self.on_base | self.on_ground     # force passed by a group of elements
-        for key in o.elements:
-            j = keys[key]
-            a, b = self.spec.elements[j].between
-            sign = 1.0 if (b in support and a not in support) else -1.0
-            t = sign * np.einsum("sd,sd->s", unit[j], axis)
-            for cc, dd, coef in ((c2, d2, kv[:, j]), (c1, d1, cv[:, j])):
-                cc += (t * coef)[:, None] * g[:, j]
-                dd += t * coef * gu[:, j]
-        return [(-1, c1, d1), (-2, c2, d2)], den
+            return [along(jac_of(handles[node]), axis, node)], den
+        kv, cv, g = parts.kv, parts.cv, parts.g
+        # base interface: momentum balance (a group of elements: _group_terms)
+        c0 = _ordered_sum(parts.mass[:, :, None] * np.einsum("sd,sbdn->sbn", axis, parts.jac))
+        d0 = _ordered_sum(parts.vals[:, self.i_rigid] * (axis @ self.e_base)[:, None])
+        c2, c1 = np.zeros((n_sets, n), kv.dtype), np.zeros((n_sets, n))
+        for row, j, sigma in plan["ground"]:
+            # force of a ground link on the system: +T n on end A, -T n on end B
+            t = -sigma * np.einsum("sd,sd->s", parts.unit[:, row], axis)
+            c2 += (t * kv[:, j])[:, None] * g[:, j]
+            c1 += (t * cv[:, j])[:, None] * g[:, j]
+        return [(0, c0, d0), (-1, c1, np.zeros(n_sets)),
+                (-2, c2, np.zeros(n_sets, kv.dtype))], den
+
+    def _group_terms(self, names: Sequence[str], parts: "_Parts") -> dict:
+        """Terms of apparent masses through groups of elements, all ``names`` at once.
+
+        Each element e of an output's group passes the force ``t_e (k_e delta_e + c_e
+        delta_e')`` along the output axis, ``t_e = sign_e (n_e . axis)`` (sign +1 when its
+        end B is the supported one), so ``c2 = sum_e t_e k_e g_e``, ``d2 = sum_e t_e k_e
+        gu_e`` and likewise c1, d1 with c_e; the sums run over each group in its order."""
+        out, n = {}, len(self.q)
+        if not names:
+            return out
+        plans = [self.out_plan[name] for name in names]
+        t = np.concatenate([p["group_sign"] * np.einsum(
+            "sed,sd->se", parts.unit[:, p["group_rows"]], self._axis(self.spec.outputs[name],
+                                                                     parts))
+            for name, p in zip(names, plans)], axis=1)                    # (S, G)
+        cols = np.concatenate([p["group"] for p in plans])
+        sizes = np.array([p["group"].size for p in plans])
+        g, gu = parts.g[:, cols], parts.gu[:, cols]
+        sums = []
+        for coef in (parts.kv[:, cols], parts.cv[:, cols]):
+            tc = t * coef
+            both = _group_sums(np.concatenate([tc[:, :, None] * g, (tc * gu)[:, :, None]],
+                                              axis=2), sizes)
+            sums.append((both[:, :, :n], both[:, :, n]))
+        (c2, d2), (c1, d1) = sums
+        for i, name in enumerate(names):
+            o = self.spec.outputs[name]
+            den = [self._along(parts.vals[:, self.reg.index(self.h_out[name][o.reference])],
+                               self._axis(o, parts), o.reference)] if o.reference else None
+            out[name] = [(-1, c1[:, i], d1[:, i]), (-2, c2[:, i], d2[:, i])], den
+        return out
+
+
+def _ordered_sum(x: np.ndarray, axis: int = 1) -> np.ndarray:
+    """Sum over ``axis`` added from 0 member by member in order: the bits of the loop
+    ``out += x[k]``, which numpy's reductions (pairwise summation) do not promise."""
+    members = x.swapaxes(0, axis)           # members first; the other axes 0 <-> axis-1
+    out = np.zeros(members.shape[1:], x.dtype)
+    for member in members:
+        out += member
+    return out.swapaxes(0, axis - 1)
+
+
+def _group_sums(x: np.ndarray, sizes: np.ndarray) -> np.ndarray:
+    """:func:`_ordered_sum` over consecutive groups of axis 1, ``sizes`` long each:
+    (S, sum(sizes), m) -> (S, len(sizes), m)."""
+    n_sets, total, m = x.shape
+    member = np.arange(int(sizes.max(initial=0)))
+    starts = np.cumsum(sizes) - sizes
+    # member k of group i, or the zero row appended at index `total` where i has fewer
+    take = np.where(member[None, :] < sizes[:, None], starts[:, None] + member, total)
+    padded = np.concatenate([x, np.zeros((n_sets, 1, m), x.dtype)], axis=1)[:, take]
+    return _ordered_sum(padded, axis=2)
+
+
+class _Parts(NamedTuple):
+    """Per-call arrays of :meth:`_Derivation.assemble` that the output terms use."""
+
+    vals: np.ndarray        # (S, size) registry values
+    mass: np.ndarray        # (S, B) masses of the moving bodies
+    jac: np.ndarray         # (S, B, d, n) their centre-of-mass Jacobians
+    kv: np.ndarray          # (S, E) stiffnesses (complex with hysteretic damping)
+    cv: np.ndarray          # (S, E) dampings
+    g: np.ndarray           # (S, E, n) deflection per coordinate
+    gu: np.ndarray          # (S, E) deflection per unit base displacement
+    unit: np.ndarray        # (S, E_s, d) unit directions of the translational elements
 
 
 def _output_units(spec: ModelSpec, o) -> str:
