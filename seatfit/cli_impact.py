@@ -23,7 +23,8 @@ def _fmt(x, digits=3):
               help="Fit each law to each mean curve, or use Table 2's regressions (default: impact.fit).")
 @click.option("--store", type=click.Path(dir_okay=False), help="Results store (default: the config's output).")
 @click.option("--figures", type=click.Path(file_okay=False),
-              help="Write one SVG per participant (force, corridor, every law) into this directory.")
+              help="Write the force figures (corridor, mean and every law; 12 participants to an SVG) "
+                   "and the comparison table into this directory.")
 @click.option("--top", type=int, default=10, show_default=True, help="How many correlations to print.")
 @click.option("--force", is_flag=True, help="Replace a store that belongs to another study.")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")

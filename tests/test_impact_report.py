@@ -43,10 +43,10 @@ def impact_config(folder, subset):
 def made(tmp_path_factory):
     folder = tmp_path_factory.mktemp("impact-report")
     path = impact_config(folder, SUBSET)
-    run_impact(path)
+    impact = run_impact(path, figures=folder / "figures")
     written = report(path)
     return {"path": path, "store": folder / "store.h5", "written": written, "folder": folder,
-            "md": Path(written["markdown"]).read_text(encoding="utf-8")}
+            "md": Path(written["markdown"]).read_text(encoding="utf-8"), "impact": impact}
 
 
 def stored(store):
@@ -177,3 +177,18 @@ def test_a_store_with_neither_fits_nor_impacts_is_a_one_line_error(made, tmp_pat
                                                  str(tmp_path / "out")])
     assert result.exit_code == 1 and result.output.startswith("error: "), result.output
     assert "has no fits" in result.output and str(empty) in result.output
+
+
+def test_impact_figures_option_writes_the_reports_figures(made):
+    """`seatfit impact --figures DIR` draws with the report's code: the same SVG bytes."""
+    written = [Path(p) for p in made["impact"]["figures"]]
+    svgs = sorted(p.name for p in written if p.suffix == ".svg")
+    report_svgs = {Path(p).name: Path(p) for p in made["written"]["figures"]
+                   if Path(p).name.startswith("impact_forces_")}
+    assert svgs == sorted(report_svgs) == ["impact_forces_1.svg", "impact_forces_2.svg"]
+    for p in written:
+        if p.suffix == ".svg":
+            assert p.read_bytes() == report_svgs[p.name].read_bytes()
+    table = next(p for p in written if p.name == "impact_comparison.md").read_text(encoding="utf-8")
+    assert all(law in table for law in LAWS)
+

@@ -159,5 +159,5 @@ def test_fitted_hc_beats_table2_and_figures_are_deterministic(tmp_path):
     run_impact(path, laws=["HC"], store=tmp_path / "a.h5", figures=tmp_path / "f2")
     svg, md = [Path(p) for p in table2["figures"]]
     assert md.name == "impact_comparison.md" and "| HC |" in md.read_text()
-    assert svg.name == "impact_p01.svg" and svg.read_bytes() == (tmp_path / "f2" / svg.name).read_bytes()
+    assert svg.name == "impact_forces_1.svg" and svg.read_bytes() == (tmp_path / "f2" / svg.name).read_bytes()
     assert b"<svg" in svg.read_bytes()[:400]

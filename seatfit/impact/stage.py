@@ -271,7 +271,7 @@ def run_impact(config_path: str | Path, store: str | Path | None = None, laws: s
     """Config -> /impacts and /impact_fits of the store (one transaction). Returns the summary.
 
     ``laws`` (comma-separated or a list) and ``fitted`` override the config's ``impact``
-    section; ``figures`` is a directory for one SVG per participant (none by default);
+    section; ``figures`` is a directory for the report's force figures (12 participants to an SVG) and the comparison table (none by default);
     ``participants`` restricts the run to some ids.
     """
     cfg = load_config(config_path)
@@ -314,11 +314,22 @@ def run_impact(config_path: str | Path, store: str | Path | None = None, laws: s
         write_provenance(f, "impact", [cfg.path, *dict.fromkeys(inputs)], cfg.impact.seed, argv)
     out = summary(res, corridors, store)
     if figures is not None:
-        from seatfit.impact.figures import write_figures
-        paths = write_figures(Path(figures), corridors, res)
-        md = Path(figures) / "impact_comparison.md"
-        how = "fitted to each mean curve" if res.fitted else "Table 2's regressions"
-        md.write_text(f"# Model comparison ({len(corridors)} participants; parameters: {how})\n\n"
-                      f"Mean ± SD across participants, %.\n\n{format_comparison(res.table)}\n", encoding="utf-8")
-        out["figures"] = [str(p) for p in (*paths, md)]
+        out["figures"] = _write_figures(Path(figures), store, res, len(corridors))
     return out
+
+
+def _write_figures(folder: Path, store: Path, res: "ImpactResults", n_participants: int) -> list[str]:
+    """The report's force figures (:func:`seatfit.report.impact.force_figures`, from the
+    store just written) and the comparison table as Markdown, into ``folder``."""
+    from seatfit.io.files import write_atomic
+    from seatfit.io.store import read_group
+    from seatfit.report.impact import ImpactTrees, force_figures
+
+    trees = ImpactTrees(read_group(store, "impacts", "has no impacts"),
+                        read_group(store, "impact_fits", "has no impact fits"))
+    paths = [write_atomic(folder / f.name, f.svg) for f in force_figures(trees)]
+    how = "fitted to each mean curve" if res.fitted else "Table 2's regressions"
+    paths.append(write_atomic(folder / "impact_comparison.md",
+                              f"# Model comparison ({n_participants} participants; parameters: {how})\n\n"
+                              f"Mean ± SD across participants, %.\n\n{format_comparison(res.table)}\n"))
+    return [str(p) for p in paths]

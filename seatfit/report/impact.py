@@ -151,9 +151,20 @@ def append_blocks(trees: ImpactTrees, out: list, figs: list) -> None:
         out.append(correlation_table(fits))
     out.append(Heading(3, "Force against time", "impact-forces"))
     out.append(Paragraph(f"Every participant, {PANELS} to a figure, in id order."))
-    for k in range(0, len(participants), PANELS):
-        group = participants[k:k + PANELS]
-        fig = force_figure(f"impact_forces_{k // PANELS + 1}.svg", f"Participants {group[0]}-{group[-1]}",
-                           impacts, fits, group, laws)
+    for fig in force_figures(trees):
         figs.append(fig)
         out.append(fig)
+
+
+def force_figures(trees: ImpactTrees) -> list[figures.Figure]:
+    """Every participant's force against time, :data:`PANELS` to a figure, in id order
+    (``impact_forces_<k>.svg``); the report's and ``seatfit impact --figures``'s."""
+    impacts, fits = trees.impacts, trees.fits
+    participants = sorted(k for k in impacts if k != "_attrs")
+    laws = _laws(fits) if fits is not None else []
+    out = []
+    for k in range(0, len(participants), PANELS):
+        group = participants[k:k + PANELS]
+        out.append(force_figure(f"impact_forces_{k // PANELS + 1}.svg",
+                                f"Participants {group[0]}-{group[-1]}", impacts, fits, group, laws))
+    return out
