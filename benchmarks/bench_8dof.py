@@ -15,8 +15,9 @@ compare the ratios, not the seconds):
    stiffnesses, Table 2 for the rest): (a) the five stiffnesses of
    tests/test_8dof_recovery.py free; (b) all 24 free, maxiter 1500 per run -- target
    under 30 s -- against the path before (one grid per evaluation, one trial point per
-   call). Reported: wall and CPU time, objective calls, final objective, worst relative
-   parameter error.
+   call); (c) all 24 free with the shipped config's options (maxiter 500, finished by the
+   gradient method: ``polish``). Reported: wall and CPU time, objective calls, final
+   objective, worst relative parameter error.
 3. vertical-8dof-localised-nl at Table 4's kn x 0.5: time-domain simulation (60 s,
    100 Hz) at 0.25, 0.5, 1.0 m/s^2 rms -- target under 0.5 s -- against the relaxation
    before issue 7's speed work (bench_simulate.simulate_before; best of 3, interleaved),
@@ -127,6 +128,11 @@ def main():
           f"({'met' if wall_new < FIT_TARGET_S else 'NOT met'}), {wall_old / wall_new:.2f}x "
           f"the path before; same result: {np.allclose(r_new.x, r_old.x, rtol=1e-9)}; "
           f"{len(off)} of 24 parameters off their truth by > 1 %: {', '.join(off)}")
+    r_pol, wall_pol, err_pol = fit(tuple(TABLE2), label=" (shipped config's options)",
+                                   maxiter=500, polish="gradient")
+    print(f"  with the gradient polish (configs/vertical-8dof-localised.yaml): {wall_pol:.1f} s, "
+          f"E {r_pol.extra['complex_fun']:.3g} -> {r_pol.fun:.3g}, worst parameter error "
+          f"{max(abs(e) for e in err_pol.values()):.1e}")
     base = build("vertical-8dof-localised-nl")
     keys = ("ktz", "kmz", "kfz", "ktx", "kmx", "kfx", "kv")
     spec = base.spec.with_values({f"kn_{k}": base.spec.parameters[f"kn_{k}"].value * 0.5 for k in keys})

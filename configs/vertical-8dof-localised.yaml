@@ -102,7 +102,12 @@ fit:
   objective: modphase         # eq. (1)
   weights: none
   optimizer: complex          # Box (1965) + re-centring (Fig. 2)
-  options: {bounds: start, max_recentre: 3}
+  # Box's method alone (Liu & Qiu) closes in slowly with 24 parameters: the default budget
+  # (500 x 24 iterations a run) takes ~100 s a session and stops at a higher objective
+  # than 500 iterations a run finished by the gradient method (`polish`, our addition),
+  # which takes ~5 s (sample s01-e1: 13.06 against 12.87). The gradient method alone from
+  # Table 2 reaches the same 12.87 here in ~1 s: try `--optimizer gradient`.
+  options: {bounds: start, max_recentre: 3, maxiter: 500, polish: gradient}
   seed: 1
   per: session
 report: {formats: [md, html]}

@@ -41,7 +41,8 @@ def test_targets_map_to_model_outputs(config):
 
 def test_fit_settings(config):
     assert config.fit.objective == "modphase" and config.fit.optimizer == "complex"
-    assert config.fit.options == {"bounds": "start", "max_recentre": 3}
+    assert config.fit.options == {"bounds": "start", "max_recentre": 3, "maxiter": 500,
+                                  "polish": "gradient"}
     spec = build("8dof").spec
     for name, (lo, hi) in config.model.bounds.items():
         v = spec.parameters[name].value

@@ -10,10 +10,12 @@ boundaries (half/double of Table 2): kfz = 64,537 N/m is 4.7 x its start (two
 re-centrings: 27,468 -> 54,936 -> 109,872 N/m) and ktx = 23,217 N/m is 2.09 x (one). Hard
 limits: Table 2 / 8 .. x 8 (three doublings), as configs/vertical-8dof-localised.yaml.
 
-Scope: five free parameters, not the study's 24, to keep the test near 25 s (Box's method
-is sequential: about 3,000 objective calls of ~7 ms each here). The 24-parameter fit from
-Table 2 with the same data does not reach the truth within the default budget
-(benchmarks/bench_8dof.py reports it).
+Scope: five free parameters for Box's method alone (Liu & Qiu's procedure). With all 24
+free it closes in too slowly: its complex shrinks below ftol far from the minimum and
+the re-centring rounds creep (benchmarks/bench_8dof.py: E = 23 after 10 s, 21 parameters
+more than 1 % off). ``polish="gradient"`` finishes with the gradient method from its
+result, and then all 24 are recovered: the second test, on a truth that differs from
+Table 2 in every parameter.
 
 Tolerance: every free parameter within 0.5 % of its truth; the run ends with all
 parameters inside their bounds (Liu & Qiu's acceptance) after re-centring.
@@ -65,3 +67,24 @@ def test_complex_recovers_with_recentring():
     assert len(rounds) >= 3                                   # kfz needs two re-centrings
     assert "kfz" in rounds[0]["on_bound"]
     assert result.fun < 1e-4
+
+
+def test_complex_with_polish_recovers_all_24_parameters():
+    """Truth: every parameter of Table 2 times a seeded factor in [0.6, 1.6], and kfz and
+    ktx outside the first bounds; all 24 free within the hard limits (Table 2 / 8 .. x 8)."""
+    model = build("vertical-8dof-localised")
+    factors = np.exp(np.random.default_rng(1).uniform(np.log(0.6), np.log(1.6), len(TABLE2)))
+    truth = {n: v * f for (n, v), f in zip(TABLE2.items(), factors)}
+    truth.update(kfz=TRUTH["kfz"], ktx=TRUTH["ktx"])
+    measured = []
+    for o in model.output_names:
+        f = F_VERTICAL if o.startswith("AMzz") else F_CROSS
+        measured.append(Measured("synthetic", o, o, FRF(f, model.frf(f, truth, outputs=[o])[o], "kg")))
+    ps = parameter_set(model, bounds={n: (v / 8, v * 8) for n, v in TABLE2.items()})
+    prob = FitProblem(model, ps, measured, "modphase")
+    result = complex_box.minimize(prob, np.random.default_rng(1), maxiter=500, polish="gradient")
+    errors = {n: x / truth[n] - 1 for n, x in zip(prob.names, result.x)}
+    assert len(errors) == 24 and max(abs(e) for e in errors.values()) < 1e-3, errors
+    assert result.extra["complex_fun"] > 1.0        # Box's method alone stopped far away
+    assert result.fun < 1e-6 and "polished by the gradient method" in result.message
+

@@ -27,6 +27,11 @@ to stop after three repetitions"). The last run's result is returned; it is neve
 worse than the earlier ones because the previous result is a vertex of the new
 complex. ``bounds="problem"`` runs Box once within the problem's bounds.
 
+``polish="gradient"`` (not in Liu & Qiu) finishes with :mod:`.gradient` from the Complex
+result: on the 8-DOF localised problem with all 24 parameters free, noise-free, the
+Complex method alone stops at E = 23 with 21 parameters more than 1 % off; the polish
+takes E to 1e-10 and every parameter to its truth in a further 0.2 s.
+
 Box's method is sequential, but the trial points of one iteration do not depend on the
 objective values: the reflection, its ``max_halvings`` moves towards the centroid and
 Guin's move towards the best vertex are known before any of them is evaluated. A model
@@ -65,6 +70,12 @@ def _bounds_mode(key, v):
     return v
 
 
+def _polish_mode(key, v):
+    if v not in ("none", "gradient"):
+        raise choice_error(key, v, ("none", "gradient"), "polish")
+    return v
+
+
 OPTIONS = {
     "alpha": Option(1.3, positive_float, "reflection factor (Box: 1.3)"),
     "n_vertices": Option(None, optional(positive_int), "vertices of the complex (default 2·n_par)"),
@@ -76,6 +87,8 @@ OPTIONS = {
     "max_recentre": Option(3, nonneg_int, "re-centring rounds (Liu & Qiu: 3)"),
     "bound_rtol": Option(1e-3, probability, "'on a bound' tolerance, fraction of the working range"),
     "trials_per_call": Option(2, positive_int, "trial points of an iteration evaluated per batched call (1: one at a time)"),
+    "polish": Option("none", _polish_mode,
+                     "none (Liu & Qiu) | gradient: finish with the gradient method from the result"),
 }
 
 
@@ -176,7 +189,28 @@ def _first_acceptable(f, trials: list[np.ndarray], f_next_worst: float, per_call
 
 
 def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
-    """Run the Complex method with re-centring rounds on an :class:`Evaluator`."""
+    """Run the Complex method (with re-centring rounds), then the polish if asked for."""
+    result = _complex(ev, opts, rng)
+    return _polished(ev, result) if opts["polish"] == "gradient" else result
+
+
+def _polished(ev: Evaluator, result: OptimizeResult) -> OptimizeResult:
+    """The Complex result finished by the gradient method (its defaults) within the
+    problem's bounds: Box's method closes in slowly in many dimensions (its complex
+    shrinks below ftol far from the minimum), a local method takes the last step. Never
+    worse than the Complex result (the gradient method keeps its start if it cannot
+    improve on it)."""
+    from seatfit.fit.optimizers import gradient
+
+    g = gradient.run(ev, check_options(gradient.NAME, {}, gradient.OPTIONS), x_start=result.x)
+    message = f"{result.message}; polished by the gradient method: {result.fun:.6g} -> {g.fun:.6g}"
+    return OptimizeResult(x=g.x, fun=g.fun, nfev=ev.nfev, nit=result.nit + g.nit,
+                          trace=list(result.trace) + list(g.trace[1:]), message=message,
+                          success=result.success,
+                          extra={**result.extra, "complex_fun": result.fun, "polish": g.extra})
+
+
+def _complex(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
     if opts["bounds"] == "problem":
         bad = [nm for nm, a, b in zip(ev.names, ev.lower, ev.upper) if not (np.isfinite(a) and np.isfinite(b))]
         if bad:
