@@ -3,9 +3,9 @@ it twice gives the same store, dataset by dataset and attribute by attribute.
 
 The two demos run at once (two `make demo DEMO_OUT=...` processes into sibling folders),
 so the test costs about one demo of wall time. Ignored: the timestamps and wall times
-named in IGNORED_ATTRS, nothing else. The output folder itself appears in the provenance
-(argv, input paths); those attributes are compared with the folder replaced by
-``<DEMO_OUT>``. Everything else must be bit-identical.
+named in store_compare.IGNORED_ATTRS, nothing else. The output folder itself appears in
+the provenance (argv, input paths); those attributes are compared with the folder
+replaced. Everything else must be bit-identical.
 """
 
 from __future__ import annotations
@@ -19,52 +19,14 @@ import sys
 from pathlib import Path
 
 import h5py
-import numpy as np
 import pytest
 
 from seatfit.config import load_config
+from store_compare import IGNORED_ATTRS, store_contents  # noqa: F401  (IGNORED_ATTRS: what is ignored)
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "sample_data"))
 import truth  # noqa: E402  (the sample data's hidden truth)
-
-# every attribute with one of these names, wherever it sits in the store
-IGNORED_ATTRS = {
-    "created",      # /: when the store was first written (ISO 8601)
-    "modified",     # /: when it was last written
-    "time",         # /provenance and /provenance/<stage>: when the stage ran
-    "wall_s",       # /fits/<fit_id>: wall time of the fit
-}
-
-
-def _canonical(value, out_dir: str):
-    """A value in a form compared bit for bit (numbers by dtype, shape and bytes)."""
-    if isinstance(value, bytes):
-        value = value.decode()
-    if isinstance(value, str):
-        return value.replace(out_dir, "<DEMO_OUT>")
-    array = np.asarray(value)
-    if array.dtype.kind == "O":
-        return [_canonical(v, out_dir) for v in array.ravel().tolist()], array.shape
-    return array.dtype.str, array.shape, array.tobytes()
-
-
-def store_contents(store: Path, out_dir: Path) -> dict:
-    """{'/path': dataset, '/path@attr': attribute} of everything not in IGNORED_ATTRS."""
-    out = {}
-
-    def add(name, obj):
-        for key, value in obj.attrs.items():
-            if key not in IGNORED_ATTRS:
-                out[f"/{name}@{key}"] = _canonical(value, str(out_dir))
-        if isinstance(obj, h5py.Dataset):
-            out[f"/{name}"] = _canonical(obj[()], str(out_dir))
-
-    with h5py.File(store, "r") as f:
-        add("", f)
-        f.visititems(add)
-    return out
-
 
 @pytest.fixture(scope="module")
 def demos(tmp_path_factory):

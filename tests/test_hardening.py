@@ -13,6 +13,7 @@ import pytest
 from click.testing import CliRunner
 
 from conftest import write_config
+from store_compare import store_contents
 from seatfit.cli import main
 
 
@@ -33,20 +34,6 @@ def _seatfit():
     return str(exe)
 
 
-def _data(obj):
-    """A dataset's content in a comparable form (strings as a list, numbers as bytes)."""
-    value = obj[()]
-    return value.tolist() if getattr(value, "dtype", None) == object else np.asarray(value).tobytes()
-
-
-def _store_contents(store: Path) -> dict:
-    out = {}
-    with h5py.File(store, "r") as f:
-        f.visititems(lambda name, obj: out.__setitem__(name, _data(obj))
-                     if isinstance(obj, h5py.Dataset) else None)
-    return out
-
-
 def test_killing_fit_at_random_moments_never_damages_the_store(study):
     exe = _seatfit()
     path, config = study
@@ -56,7 +43,7 @@ def test_killing_fit_at_random_moments_never_damages_the_store(study):
     write_config(path, config)
     assert run("estimate", path, "--quiet").exit_code == 0
     store = path.parent / "results" / "store.h5"
-    before = _store_contents(store)
+    before = store_contents(store, attrs=False)
     rng = np.random.default_rng(12)
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
     for _ in range(10):
@@ -65,7 +52,7 @@ def test_killing_fit_at_random_moments_never_damages_the_store(study):
         time.sleep(float(rng.uniform(0.2, 3.0)))
         proc.send_signal(signal.SIGKILL)
         proc.wait()
-        now = _store_contents(store)              # opens, and holds what it held
+        now = store_contents(store, attrs=False)   # opens, and holds what it held
         assert {k: v for k, v in now.items() if k in before} == before
     leftovers = [p.name for p in store.parent.iterdir() if p.name != "store.h5"]
     done = subprocess.run([exe, "fit", str(path), "--quiet"], env=env, capture_output=True,
@@ -79,34 +66,22 @@ def test_killing_fit_at_random_moments_never_damages_the_store(study):
 
 # --- reproducibility ------------------------------------------------------------------------
 
-VOLATILE = ("wall_s", "created", "modified", "time", "argv")
-
-
-def _comparable(store: Path) -> dict:
-    out = {}
-
-    def visit(name, obj):
-        for k, v in obj.attrs.items():
-            if k not in VOLATILE and not (name == "provenance" or name.startswith("provenance/")):
-                out[f"{name}@{k}"] = v.tobytes() if isinstance(v, np.ndarray) else v
-        if isinstance(obj, h5py.Dataset):
-            out[name] = _data(obj)
-    with h5py.File(store, "r") as f:
-        f.visititems(visit)
-    return out
-
-
 def test_the_same_run_twice_gives_identical_stores(study, tmp_path):
+    """Two folders with the same files: everything but the timestamps and wall times
+    (store_compare.IGNORED_ATTRS) is bit-identical, provenance included."""
+    import shutil
     path, config = study
     config["model"] = {"name": "lateral-3dof-B"}
     config["fit"] = {"targets": ["am"], "optimizer": "hom", "seed": 4,
                      "options": {"pop_size": 20, "elites": 2, "generations": 5}}
-    stores = []
-    for i in range(2):
-        config["output"] = f"results/run{i}.h5"
-        write_config(path, config)
-        assert run("run", path, "--quiet").exit_code == 0
-        stores.append(path.parent / config["output"])
-    a, b = (_comparable(s) for s in stores)
+    folders = [tmp_path / "a", tmp_path / "b"]
+    for folder in folders:
+        folder.mkdir()
+        for f in path.parent.iterdir():
+            if f.is_file():
+                shutil.copy(f, folder / f.name)
+        write_config(folder / "study.yaml", config)
+        assert run("run", folder / "study.yaml", "--quiet").exit_code == 0
+    a, b = (store_contents(f / config["output"], f) for f in folders)
     assert a.keys() == b.keys() and len(a) > 20
     assert [k for k in a if a[k] != b[k]] == []
