@@ -39,12 +39,11 @@ sys.path.insert(0, str(HERE))
 from bench_models import OVERHEAD_BEFORE, code_before                   # noqa: E402
 from bench_simulate import BEFORE, best_of, simulate_before             # noqa: E402
 from seatfit.fit.optimizers import complex_box                         # noqa: E402
-from seatfit.fit.problem import FitProblem, Measured, parameter_set     # noqa: E402
+from seatfit.fit.problem import FitProblem                              # noqa: E402
 from seatfit.models.mechanism import build                              # noqa: E402
 from seatfit.models.nonlinear import equivalent_parameters, softening_elements  # noqa: E402
 from seatfit.simulate import random_excitation, simulate                # noqa: E402
-from seatfit.spectral.frf import FRF                                    # noqa: E402
-from test_8dof_recovery import F_CROSS, F_VERTICAL, TABLE2              # noqa: E402
+from test_8dof_recovery import TABLE2, problem                          # noqa: E402
 
 TRUTH = dict(TABLE2, ktz=86423.0, kmz=18873.0, kfz=64537.0, kv=27216.0, ktx=23217.0,
              kmx=18328.0, kfx=20052.0)
@@ -54,16 +53,8 @@ BEFORE_FIT = {"union_grids": False, "trials_per_call": 1}   # the evaluation bef
 
 
 def make_problem(free, union_grids=True, code=(build, FitProblem)):
-    """The eight-quantity problem; ``code`` = (build, FitProblem) of the code to time."""
-    build_model, problem_class = code
-    model = build_model("vertical-8dof-localised")
-    measured = []
-    for o in model.output_names:
-        f = F_VERTICAL if o.startswith("AMzz") else F_CROSS
-        measured.append(Measured("synthetic", o, o, FRF(f, model.frf(f, TRUTH, outputs=[o])[o], "kg")))
-    ps = parameter_set(model, bounds={n: (TABLE2[n] / 8, TABLE2[n] * 8) for n in free},
-                       fixed={n: TRUTH[n] for n in TABLE2 if n not in free})
-    return problem_class(model, ps, measured, "modphase", union_grids=union_grids)
+    """The eight-quantity problem at TRUTH; ``code`` = (build, FitProblem) of the code to time."""
+    return problem(TRUTH, free, *code, union_grids=union_grids)
 
 
 def timed(fn):

@@ -38,15 +38,18 @@ F_VERTICAL = np.arange(1, 61) * 0.25
 F_CROSS = np.arange(6, 61) * 0.25
 
 
-def problem():
-    model = build("vertical-8dof-localised")
+def problem(truth=TRUTH, free=FREE, build_model=build, problem_class=FitProblem, **kwargs):
+    """The eight-quantity problem on noise-free data at ``truth``: ``free`` parameters
+    within Table 2 / 8 .. x 8, the others fixed at their truth. ``build_model`` and
+    ``problem_class`` let benchmarks/bench_8dof.py time other code on the same problem."""
+    model = build_model("vertical-8dof-localised")
     measured = []
     for o in model.output_names:
         f = F_VERTICAL if o.startswith("AMzz") else F_CROSS
-        measured.append(Measured("synthetic", o, o, FRF(f, model.frf(f, TRUTH, outputs=[o])[o], "kg")))
-    ps = parameter_set(model, bounds={n: (TABLE2[n] / 8, TABLE2[n] * 8) for n in FREE},
-                       fixed={n: TRUTH[n] for n in TABLE2 if n not in FREE})
-    return FitProblem(model, ps, measured, "modphase")
+        measured.append(Measured("synthetic", o, o, FRF(f, model.frf(f, truth, outputs=[o])[o], "kg")))
+    ps = parameter_set(model, bounds={n: (TABLE2[n] / 8, TABLE2[n] * 8) for n in free},
+                       fixed={n: truth[n] for n in TABLE2 if n not in free})
+    return problem_class(model, ps, measured, "modphase", **kwargs)
 
 
 def test_truths_outside_the_first_bounds():
@@ -72,16 +75,10 @@ def test_complex_recovers_with_recentring():
 def test_complex_with_polish_recovers_all_24_parameters():
     """Truth: every parameter of Table 2 times a seeded factor in [0.6, 1.6], and kfz and
     ktx outside the first bounds; all 24 free within the hard limits (Table 2 / 8 .. x 8)."""
-    model = build("vertical-8dof-localised")
     factors = np.exp(np.random.default_rng(1).uniform(np.log(0.6), np.log(1.6), len(TABLE2)))
     truth = {n: v * f for (n, v), f in zip(TABLE2.items(), factors)}
     truth.update(kfz=TRUTH["kfz"], ktx=TRUTH["ktx"])
-    measured = []
-    for o in model.output_names:
-        f = F_VERTICAL if o.startswith("AMzz") else F_CROSS
-        measured.append(Measured("synthetic", o, o, FRF(f, model.frf(f, truth, outputs=[o])[o], "kg")))
-    ps = parameter_set(model, bounds={n: (v / 8, v * 8) for n, v in TABLE2.items()})
-    prob = FitProblem(model, ps, measured, "modphase")
+    prob = problem(truth, free=tuple(TABLE2))
     result = complex_box.minimize(prob, np.random.default_rng(1), maxiter=500, polish="gradient")
     errors = {n: x / truth[n] - 1 for n, x in zip(prob.names, result.x)}
     assert len(errors) == 24 and max(abs(e) for e in errors.values()) < 1e-3, errors
