@@ -22,7 +22,8 @@ from ..fit.runner import FitResult, run_fit
 from ..models.mechanism import build
 from ..models.spec import load_model
 from .residuals import Failure, find_failures
-from .search import (SIGNIFICANT_DBIC, Candidate, Score, candidates, clipped_start,
+from ..fit.metrics import SIGNIFICANT_DBIC
+from .search import (Candidate, Score, candidates, clipped_start,
                      config_entry, mean_values, refit, score, scaled_residuals,
                      search_objective, softening_guess, trends, variants)
 

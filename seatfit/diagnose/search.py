@@ -30,7 +30,6 @@ from ..fit.runner import FitResult, run_fit
 from ..models.nonlinear import stretch_rms
 from .residuals import Failure
 
-SIGNIFICANT_DBIC = -10.0
 TREND_T = 3.0              # |t| of a parameter's slope against magnitude that makes a trend
 
 

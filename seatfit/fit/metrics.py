@@ -29,6 +29,10 @@ from seatfit.errors import FitError
 from seatfit.fit import objectives
 from seatfit.fit.optimizers.base import fd_jacobian
 
+# A candidate model is significantly better when its BIC is lower by more than 10 ("very
+# strong" evidence, Kass & Raftery 1995): the diagnose stages' threshold, vibration and impact.
+SIGNIFICANT_DBIC = -10.0
+
 __all__ = [
     "epsilon",
     "qe",

@@ -48,6 +48,7 @@ import yaml
 
 from seatfit.config import StudyConfig, load_config, rerooted
 from seatfit.errors import DataError, FitError, ModelError
+from seatfit.fit.metrics import SIGNIFICANT_DBIC
 from seatfit.fit.optimizers.base import Scaler
 from seatfit.impact.fit import rmse_scale, simulate_reference
 from seatfit.impact.metrics import METRICS, impact_errors
@@ -60,9 +61,6 @@ from seatfit.models.impact import EFFECTS, ContactLaw, Participant, law_names, p
 __all__ = ["SIGNIFICANT_DBIC", "Cohort", "Rung", "Step", "fit_batch", "fit_candidate", "search",
            "is_impact_study", "run_diagnose", "format_diagnosis"]
 
-# the vibration diagnose's threshold (seatfit.diagnose.search.SIGNIFICANT_DBIC); not
-# imported, because that module pulls in the model derivation (sympy)
-SIGNIFICANT_DBIC = -10.0
 SEARCH_SUBSTEPS = 2             # RK4 steps per sample while searching (reported errors: 4)
 MAXITER = 30                    # Levenberg–Marquardt iterations
 FTOL = 1e-4                     # stop when an accepted step lowers SSR by less than this, relative
