@@ -7,16 +7,14 @@ coupled modes, convergence, and the responses per session × quantity.
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..spectral.frf import FRF
+from ..spectral.frf import FRF, residual_sigma
 from . import figures, tables
-from .blocks import Heading, Paragraph
+from .blocks import Heading, Paragraph, slug
 from .cohort import Cohort, cohort_blocks
-from ..spectral.frf import residual_sigma
 from .data import StoredFit, effect_label, measurement
 from .impact import ImpactTrees, append_blocks as impact_blocks
 
@@ -62,11 +60,6 @@ class Inputs:
     cohorts: tuple[Cohort, ...] = ()
     fit_sections: bool = True
     impact: ImpactTrees | None = None
-
-
-def slug(text: str) -> str:
-    """A file- and anchor-safe name: letters, digits, '.', '_', '-'."""
-    return re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("_") or "x"
 
 
 def _ladder_blocks(inputs: Inputs, out: list, figs: list) -> None:

@@ -13,7 +13,7 @@ correlations; layout in :mod:`seatfit.impact.stage`):
   participants with five laws) while showing every participant.
 
 SVG lines carry ids: ``mean-<participant>`` and ``<law>-<participant>`` (law as
-:func:`~seatfit.report.document.slug` makes it), the band ``corridor-<participant>``.
+:func:`~seatfit.report.blocks.slug` makes it), the band ``corridor-<participant>``.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from matplotlib.ticker import MaxNLocator
 
 from ..impact.metrics import METRICS, top_correlations
 from . import figures
-from .blocks import Heading, Paragraph
+from .blocks import Heading, Paragraph, slug
 from .tables import Table, fmt
 
 PANELS = 12                      # participants per figure
@@ -45,11 +45,6 @@ class ImpactTrees:
 
     impacts: Mapping
     fits: Mapping | None = None
-
-
-def _slug(text: str) -> str:
-    from .document import slug     # document imports this module: import when called
-    return slug(text)
 
 
 def _laws(fits: Mapping) -> list[str]:
@@ -107,7 +102,7 @@ def force_figure(name: str, title: str, impacts: Mapping, fits: Mapping | None,
                     continue
                 handles[law], = ax.plot(1e3 * np.asarray(fit["t_s"], dtype=float), fit["force"],
                                         color=LAW_COLOURS[k % len(LAW_COLOURS)], lw=0.9,
-                                        gid=f"{_slug(law)}-{pid}")
+                                        gid=f"{slug(law)}-{pid}")
             t_min = ref["_attrs"].get("t_min_s")
             if t_min is not None:
                 ax.axvline(1e3 * float(t_min), color="0.5", ls=":", lw=0.8)
