@@ -31,10 +31,12 @@ QUANTITY_KEYS = {
     "impact": ("name", "kind", "force", "participants", "baseline_s", "n_sd"),
 }
 IMPACT_KEYS = ("laws", "effects", "fit", "optimizer", "seed")
-MODEL_KEYS = ("name", "effects", "fixed", "bounds", "initial")
+MODEL_KEYS = ("name", "effects", "fixed", "bounds", "initial", "linearisation")
 FIT_KEYS = ("targets", "target_sets", "objective", "objective_options", "weights", "optimizer", "options",
             "seed", "per", "models")
 WEIGHTS = ("none", "random_error", "inverse_variance")
+# frequency-domain evaluation of softening springs (seatfit.models.nonlinear)
+LINEARISATIONS = ("gaussian", "envelope")
 PER = ("session", "mean", "joint")
 WINDOWS = ("hann", "hamming", "boxcar", "blackman", "flattop")
 ESTIMATORS = ("H1", "H2")
@@ -122,6 +124,9 @@ class ModelSection:
     fixed: dict[str, float] = field(default_factory=dict)
     bounds: dict[str, tuple[float, float]] = field(default_factory=dict)
     initial: dict[str, float] = field(default_factory=dict)
+    # softening springs in the frequency domain: "gaussian" = statistical linearisation
+    # (one k_eq per spring), "envelope" = k averaged over the response envelope
+    linearisation: str = "gaussian"
 
 
 @dataclass(frozen=True)
@@ -558,8 +563,11 @@ def _model(c: _Collector, raw, base: Path) -> ModelSection:
         b = c.pair(f"model.bounds.{pname}", pair)
         if b is not None:
             bounds[str(pname)] = b
+    linearisation = c.choice("model.linearisation",
+                             raw.get("linearisation", ModelSection.linearisation), LINEARISATIONS)
     return ModelSection(name, tuple(effects), _numbers(c, "model.fixed", raw.get("fixed")),
-                        bounds, _numbers(c, "model.initial", raw.get("initial")))
+                        bounds, _numbers(c, "model.initial", raw.get("initial")),
+                        linearisation or ModelSection.linearisation)
 
 
 def _targets(c: _Collector, key: str, raw, quantities) -> list[TargetSpec]:

@@ -1,48 +1,80 @@
 """vertical-8dof-localised-nl (Liu & Qiu section 4.5, eq. 2, Table 4): time domain + CSD
-against statistical (equivalent) linearisation.
+against the frequency-domain linearisations.
 
 Procedure (section 4.5): random vertical excitation, flat 0.25-30 Hz, 60 s, at 0.25, 0.5
-and 1.0 m/s^2 rms (seed 11, fs 100 Hz); apparent mass by the CSD method, eq. (3), at
-0.25 Hz resolution (Hann, 4 s segments, 50 % overlap). Equivalent linearisation:
-``equivalent_parameters`` at the record's own input PSD over 0.25-30 Hz, iterated to
-consistency with the stretches it produces.
+and 1.0 m/s^2 rms (fs 100 Hz); apparent mass by the CSD method, eq. (3), at 0.25 Hz
+resolution (Hann, 4 s segments, 50 % overlap).
 
 kn: Table 4's kn (the catalog's) make the front-thigh spring lose its stiffness at
 1.0 m/s^2 in this reconstruction (the softening force k0 d - kn d|d| peaks at
 d = k0 / (2 kn) = 0.83 mm for kfz, and with Table 2's light thigh damping in place of the
-study's unprinted fitted values the stretch reaches it): the simulation stops with a
-SimulationError. The magnitude sweep therefore runs with KN_SCALE x Table 4's kn (the
-same softening at twice the magnitude: kn d|d| scales as kn a^2).
+study's unprinted fitted values the stretch passes it): the simulation stops with a
+SimulationError. The sweep therefore runs at KN_SCALE x Table 4's kn (the same softening
+at 1/sqrt(KN_SCALE) times the magnitude: kn d|d| scales as kn a^2). 0.45 is the largest
+scale, in steps of 0.05, at which none of the RECORDS records escapes at 1.0 m/s^2 (at 0.5,
+6 of 16 do); it softens the front thigh to k_eq = 0.74 k0 at 1.0 m/s^2 and moves the
+resonance 7.75 -> 7.5 -> 7.0 Hz.
 
-Comparisons over 0.25-15 Hz, modulus of the overall vertical apparent mass:
-* EL_csd: the equivalent linear model driven by the same record through the same CSD
-  estimator (isolates the linearisation from the estimator's resolution bias at the
-  lightly damped peak): within 5 % at every frequency at 0.25 and 0.5 m/s^2; at 1.0
-  m/s^2 (k_eq down to 0.70 k0 at the front thigh) within 5 % on average and 15 % at worst.
-* EL exact FRF vs time domain + CSD: within 5 % on average at every magnitude (the
-  0.25 Hz Hann estimate flattens the peak by up to ~6 % even for a linear model).
+What is compared, over 0.25-15 Hz, in modulus of the overall vertical apparent mass:
+* Each linearisation is put through the same records and the same CSD estimator (its
+  linear models simulated in the time domain): the 0.25 Hz Hann estimate flattens the
+  lightly damped peak by up to ~5 % even for a linear model, which is the estimator's
+  doing, not the linearisation's.
+* The time-domain estimate is pooled over RECORDS independent 60 s records (cross- and
+  auto-spectra summed): one record's estimate scatters about its expectation by its
+  random error, which the nonlinear distortion raises to ~5 % (1 sigma) near the peak at
+  1.0 m/s^2, and which no frequency-domain model can predict. Pooling 16 records divides
+  it by 4; the 5 % criterion applies to what remains, the systematic difference.
+* Statistical linearisation (Gaussian closure, one k_eq per spring) is within 1.1 % at
+  0.25 and 0.5 m/s^2 but 6.5 % off at the 1.0 m/s^2 peak, whose broadening by the
+  amplitude-dependent stiffness it cannot give. The envelope linearisation
+  (``seatfit.models.nonlinear.envelope_sets``: the describing-function stiffness averaged
+  over the response envelope) is within 0.5, 1.3 and 3.3 % at the three magnitudes.
 """
 
 import numpy as np
 import pytest
+from scipy.special import gamma
 
+from seatfit.config import LINEARISATIONS
+from seatfit.fit.problem import FitProblem, Measured, parameter_set
 from seatfit.models.mechanism import build
-from seatfit.models.nonlinear import equivalent_parameters, softening_elements
+from seatfit.models.nonlinear import (SQRT_8_OVER_PI, envelope_sets, envelope_weights,
+                                      equivalent_parameters, softening_elements)
+from seatfit.models.spec import spec_from_dict
 from seatfit.simulate import random_excitation, simulate
-from seatfit.spectral.frf import estimate_frf
+from seatfit.spectral.frf import FRF, cross_spectra
 
 KEYS = ("ktz", "kmz", "kfz", "ktx", "kmx", "kfx", "kv")
-KN_SCALE = 0.5
+KN_SCALE = 0.45
+RECORDS = 16
 FS = 100.0
 MAGNITUDES = (0.25, 0.5, 1.0)
 TABLE4 = dict(ktz=(86423, 5.18e7), kmz=(18873, 5.66e6), kfz=(64537, 3.87e7),
               ktx=(23217, 6.97e6), kmx=(18328, 1.10e7), kfx=(20052, 1.20e7), kv=(27216, 1.63e7))
 
 
-def _csd(motion, force):
+def _spectra(motion, force):
     n = int(4 * FS)
-    return estimate_frf(motion.acceleration, force, fs=FS, window="hann", nperseg=n,
-                        noverlap=n // 2, detrend="constant", estimator="H1")
+    return cross_spectra(motion.acceleration, force, fs=FS, window="hann", nperseg=n,
+                         noverlap=n // 2, detrend="constant")
+
+
+def _linear(spec, model, P):
+    """The linear model with the softening stiffnesses at P's values (kn = 0); the bounds
+    are opened, since an envelope node may lie below half of k0."""
+    data = spec.to_dict()
+    for k in KEYS:
+        data["parameters"][k].update(value=float(P[model.param_names.index(k)]),
+                                     bounds=[0.0, 10.0 * TABLE4[k][0]])
+        data["parameters"][f"kn_{k}"]["value"] = 0.0
+    return spec_from_dict(data, where="linearised")
+
+
+def _cross(spec, motions):
+    """Summed cross-spectra, acceleration to AMzz force, of ``spec`` over the records."""
+    return sum(_spectra(m, simulate(spec, m, outputs=["AMzz"]).outputs["AMzz"]).Pxy
+               for m in motions)
 
 
 @pytest.fixture(scope="module")
@@ -54,19 +86,26 @@ def sweep():
     soft = softening_elements(model)
     out = {}
     for rms in MAGNITUDES:
-        motion = random_excitation(60.0, FS, rms, np.random.default_rng(11), (0.25, 30.0))
-        td = _csd(motion, simulate(spec, motion, outputs=["AMzz"]).outputs["AMzz"])
-        band = (td.freq_hz >= 0.25) & (td.freq_hz <= 30.0)
-        P = equivalent_parameters(model, model.defaults[None, :], td.freq_hz[band],
-                                  td.input_psd[band], soft)[0]
-        k_eq = {k: P[model.param_names.index(k)] for k in KEYS}
-        linear = spec.with_values({**k_eq, **{f"kn_{k}": 0.0 for k in KEYS}})
-        el_csd = _csd(motion, simulate(linear, motion, outputs=["AMzz"]).outputs["AMzz"])
-        sel = (td.freq_hz >= 0.25) & (td.freq_hz <= 15.0)
-        f = td.freq_hz[sel]
-        out[rms] = dict(f=f, td=td.H[sel], el_csd=el_csd.H[sel],
-                        el=model.frf(f, P, outputs=["AMzz"])["AMzz"],
-                        k_ratio={k: k_eq[k] / model.spec.parameters[k].value for k in KEYS})
+        rngs = map(np.random.default_rng, np.random.SeedSequence(11).spawn(RECORDS))
+        motions = [random_excitation(60.0, FS, rms, g, (0.25, 30.0)) for g in rngs]
+        td = [_spectra(m, simulate(spec, m, outputs=["AMzz"]).outputs["AMzz"])
+              for m in motions]
+        f = td[0].freq_hz
+        Pxx = sum(s.Pxx for s in td)
+        band = (f >= 0.25) & (f <= 30.0)
+        P0 = model.defaults[None, :]
+        P_sl = equivalent_parameters(model, P0, f[band], Pxx[band] / RECORDS, soft)[0]
+        sets, w = envelope_sets(model, P0, f[band], Pxx[band] / RECORDS, soft)
+        sel = (f >= 0.25) & (f <= 15.0)
+        env = sum(wi * _cross(_linear(spec, model, p), motions) for wi, p in zip(w, sets[0]))
+        out[rms] = dict(
+            model=model, psd=Pxx[sel] / RECORDS, f=f[sel],
+            td=(sum(s.Pxy for s in td) / Pxx)[sel],
+            sl=(_cross(_linear(spec, model, P_sl), motions) / Pxx)[sel],
+            env=(env / Pxx)[sel],
+            env_frf=w @ model.frf(f[sel], sets[0], outputs=["AMzz"])["AMzz"],
+            k_ratio={k: P_sl[model.param_names.index(k)] / model.spec.parameters[k].value
+                     for k in KEYS})
     return out
 
 
@@ -92,25 +131,89 @@ def _peak(f, H):
 
 def test_resonance_falls_with_magnitude(sweep):
     td = [_peak(sweep[a]["f"], sweep[a]["td"]) for a in MAGNITUDES]
-    el = [_peak(sweep[a]["f"], sweep[a]["el"]) for a in MAGNITUDES]
+    env = [_peak(sweep[a]["f"], sweep[a]["env_frf"]) for a in MAGNITUDES]
     assert td[0] > td[1] > td[2], td
-    assert el[0] > el[1] > el[2], el
-    assert td == el
+    assert env[0] > env[1] > env[2], env
+    assert td == env
     # the vertical interface and viscera soften, the fore-aft springs hardly (Table 3)
     k = sweep[1.0]["k_ratio"]
     assert max(k[x] for x in ("ktz", "kfz", "kv")) < 0.9 < min(k[x] for x in ("ktx", "kmx", "kfx"))
 
 
-def test_equivalent_linearisation_matches_time_domain(sweep):
+def _error(s, key):
+    return np.abs(np.abs(s[key]) / np.abs(s["td"]) - 1.0)
+
+
+def test_envelope_linearisation_matches_time_domain_within_5_percent(sweep):
     for rms in MAGNITUDES:
-        s = sweep[rms]
-        e_csd = np.abs(np.abs(s["el_csd"]) - np.abs(s["td"])) / np.abs(s["td"])
-        e_frf = np.abs(np.abs(s["el"]) - np.abs(s["td"])) / np.abs(s["td"])
-        if rms < 1.0:
-            assert e_csd.max() < 0.05, (rms, e_csd.max())
-        else:
-            assert e_csd.mean() < 0.05 and e_csd.max() < 0.15, (rms, e_csd.mean(), e_csd.max())
-        assert e_frf.mean() < 0.05, (rms, e_frf.mean())
+        e = _error(sweep[rms], "env")
+        assert e.max() < 0.05, (rms, e.max(), sweep[rms]["f"][e.argmax()])
+
+
+def test_statistical_linearisation_holds_below_1_ms2_and_misses_the_broadened_peak(sweep):
+    for rms in (0.25, 0.5):
+        assert _error(sweep[rms], "sl").max() < 0.05
+    sl, env = _error(sweep[1.0], "sl"), _error(sweep[1.0], "env")
+    assert sl.max() > 0.05 and env.max() < 0.6 * sl.max(), (sl.max(), env.max())
+    peak = np.argmax(np.abs(sweep[1.0]["td"]))
+    near = slice(peak - 2, peak + 3)                      # +-0.5 Hz about the peak
+    # the Gaussian closure's peak stands too high; the envelope lowers (and broadens) it
+    assert np.all(np.abs(sweep[1.0]["sl"][near]) >= np.abs(sweep[1.0]["env"][near]))
+
+
+def test_fit_problem_linearises_at_the_session_input_level(sweep):
+    """A fit of the -nl model evaluates its softening springs with model.linearisation at
+    the session's own input PSD: the envelope's response is the weighted sum of
+    envelope_sets' FRFs; at the true parameters it is the closer to the time domain."""
+    d = sweep[1.0]
+    model = d["model"]
+    frf = FRF(d["f"], d["td"], "kg", input_psd=d["psd"])
+    free = "kn_kfz"
+    fixed = {n: v for n, v in zip(model.param_names, model.defaults) if n != free}
+    x = [[model.defaults[model.param_names.index(free)]]]
+    problems = {lin: FitProblem(model, parameter_set(model, fixed=fixed),
+                                [Measured("s1", "am", "AMzz", frf)], "modphase",
+                                linearisation=lin) for lin in LINEARISATIONS}
+    sets, w = envelope_sets(model, model.defaults[None, :], d["f"], d["psd"],
+                            softening_elements(model))
+    assert np.allclose(problems["envelope"].responses(x)[0][0],
+                       w @ model.frf(d["f"], sets[0], outputs=["AMzz"])["AMzz"], rtol=1e-12)
+    e = {lin: float(p.objective(x)[0]) for lin, p in problems.items()}
+    assert e["envelope"] < 0.6 * e["gaussian"], e
+
+
+def test_envelope_weighting_keeps_the_gaussian_equivalent_stiffness():
+    """The A^2-weighted Rayleigh envelope (Gamma(2) in A^2 / 2 sigma^2) turns the describing
+    function k0 - (8/3pi) kn A into statistical linearisation's k0 - 2 sqrt(2/pi) kn sigma:
+    (8/3pi) sqrt(2) Gamma(5/2)/Gamma(2) = 2 sqrt(2/pi), and the quadrature's mean
+    amplitude is Gamma(5/2)/Gamma(2) to 1e-3."""
+    assert np.isclose(8 / (3 * np.pi) * np.sqrt(2) * gamma(2.5) / gamma(2.0), SQRT_8_OVER_PI,
+                      rtol=1e-14)
+    u_half, w = envelope_weights(12)
+    assert np.isclose(w.sum(), 1.0) and np.isclose(w @ u_half, 1.0)
+    from scipy.special import roots_genlaguerre
+    u, wl = roots_genlaguerre(12, 1.0)
+    assert np.isclose(wl @ np.sqrt(u) / wl.sum(), gamma(2.5), rtol=1e-3)
+    # Monte Carlo, independent of the quadrature: a narrow-band Gaussian stretch, its
+    # Hilbert envelope, the power-weighted describing-function stiffness
+    from scipy import signal
+    rng = np.random.default_rng(5)
+    x = signal.sosfiltfilt(signal.butter(4, [6.8, 7.2], "bandpass", fs=100.0, output="sos"),
+                           rng.standard_normal(2_000_000))[5000:-5000]
+    x /= x.std()
+    A = np.abs(signal.hilbert(x))
+    k0, kn = 1.0, 0.2
+    k_df = k0 - 8 / (3 * np.pi) * kn * A
+    assert np.isclose(np.sum(A ** 2 * k_df) / np.sum(A ** 2), k0 - SQRT_8_OVER_PI * kn,
+                      rtol=2e-3)
+
+
+def test_envelope_sets_leave_models_without_softening_alone():
+    model = build("8dof")
+    f = np.linspace(0.25, 30, 120)
+    sets, w = envelope_sets(model, model.defaults[None, :], f, np.full_like(f, 1e-2), [])
+    assert sets.shape == (1, len(w), len(model.param_names))
+    assert np.all(sets == model.defaults)
 
 
 def test_table4_kn_lose_the_front_thigh_at_1_ms2():

@@ -1,10 +1,14 @@
 """Config validation of the model and fit sections (structure; names are checked by the fit stage)."""
 
+import numpy as np
 import pytest
 
 from conftest import write_config
 from seatfit.config import load_config
 from seatfit.errors import ConfigError
+from seatfit.fit.plan import plan
+from seatfit.models.mechanism import build
+from seatfit.spectral.frf import FRF
 
 
 def with_sections(study, model=None, fit=None):
@@ -19,6 +23,7 @@ def with_sections(study, model=None, fit=None):
 def test_model_and_fit_sections_are_parsed(study):
     path = with_sections(study, model={"name": "models/mine.yaml", "fixed": {"m_f": 12},
                                        "bounds": {"k1": [1e3, 1e5]},
+                                       "linearisation": "envelope",
                                        "effects": [{"effect": "link", "at": "m2"}]},
                          fit={"targets": ["am", {"quantity": "torso", "output": "H3b"}],
                               "objective": "qe_complex", "optimizer": "nelder-mead",
@@ -26,8 +31,20 @@ def test_model_and_fit_sections_are_parsed(study):
     cfg = load_config(path)
     assert cfg.model.name == str(path.parent / "models" / "mine.yaml")
     assert cfg.model.fixed == {"m_f": 12.0} and cfg.model.bounds == {"k1": (1e3, 1e5)}
+    assert cfg.model.linearisation == "envelope"
     assert [(t.quantity, t.output) for t in cfg.fit.targets] == [("am", None), ("torso", "H3b")]
     assert (cfg.fit.seed, cfg.fit.per, cfg.fit.options) == (7, "joint", {"maxiter": 50})
+
+
+def test_the_fit_plan_carries_the_linearisation(study):
+    model = build("lateral-3dof-B")
+    for name, expected in ((None, "gaussian"), ("envelope", "envelope")):
+        section = {"name": "lateral-3dof-B"} | ({"linearisation": name} if name else {})
+        cfg = load_config(with_sections(study, model=section, fit={"targets": ["am"]}))
+        f = np.linspace(1.0, 10.0, 10)
+        spectra = {s.id: {"am": FRF(f, np.ones(10, complex), "kg")} for s in cfg.sessions}
+        problems = plan(cfg, spectra, model)
+        assert problems and all(p.linearisation == expected for _, p in problems)
 
 
 def test_catalog_model_names_are_not_paths(study):

@@ -60,5 +60,6 @@ def plan(cfg: StudyConfig, spectra: dict[str, dict[str, FRF]], model, *,
         parameters = parameter_set(model, cfg.model.fixed, cfg.model.bounds, start)
         out.append((unit, FitProblem(
             model, parameters, measured, objective or cfg.fit.objective,
-            {} if objective else cfg.fit.objective_options, weights or cfg.fit.weights)))
+            {} if objective else cfg.fit.objective_options, weights or cfg.fit.weights,
+            linearisation=cfg.model.linearisation)))
     return out

@@ -17,8 +17,9 @@ from typing import Sequence
 
 import numpy as np
 
+from ..config import LINEARISATIONS
 from ..errors import FitError
-from ..models.nonlinear import equivalent_parameters, softening_elements
+from ..models.nonlinear import envelope_sets, equivalent_parameters, softening_elements
 from ..spectral.frf import FRF
 from . import objectives
 from .parameters import Parameter, ParameterSet, choice_error
@@ -100,7 +101,7 @@ def _evaluation_groups(measured: Sequence[Measured], softening: bool, union_grid
 
     ``take`` indexes the target's frequencies in the group's (None: the same grid). With
     softening elements the model parameters depend on a target's session and grid
-    (:meth:`FitProblem.session_params`), so each (session, grid) is a group of its own;
+    (:meth:`FitProblem.session_frf`), so each (session, grid) is a group of its own;
     otherwise one group holds every target on the union of the grids (``union_grids``)
     or each distinct grid is a group.
     """
@@ -136,6 +137,10 @@ class FitProblem:
     union_grids : evaluate the model once on the union of the targets' grids (default);
         False evaluates it once per distinct grid (the slower reference path, kept for
         the equality test and the benchmark's baseline).
+    linearisation : how softening springs (``kn``) are evaluated at each session's input
+        level: "gaussian" (statistical linearisation, ``equivalent_parameters``) or
+        "envelope" (``envelope_sets``: a weighted sum over the response envelope, about
+        8 model evaluations per parameter set; closer at strong softening).
 
     A problem does not change after construction (targets a tuple, options read-only),
     so what its first evaluation prepares (``_prepared``) stays valid.
@@ -143,9 +148,13 @@ class FitProblem:
 
     def __init__(self, model, parameters: ParameterSet, measured: Sequence[Measured],
                  objective: str, objective_options: dict | None = None, weights: str = "none",
-                 *, union_grids: bool = True):
+                 *, union_grids: bool = True, linearisation: str = "gaussian"):
         if not measured:
             raise FitError("fit.targets: nothing to fit; name at least one quantity")
+        if linearisation not in LINEARISATIONS:
+            raise FitError(f"model.linearisation: {linearisation!r} is not one of "
+                           f"{', '.join(LINEARISATIONS)}")
+        self.linearisation = linearisation
         objectives.get(objective)                   # unknown names: a one-line error
         self.model = model
         self.parameters = parameters
@@ -200,12 +209,19 @@ class FitProblem:
         out[:, self._columns] = P
         return out
 
-    def session_params(self, P: np.ndarray, target: int) -> np.ndarray:
-        """P as the model sees it for a target: softening stiffnesses at its session's k_eq."""
+    def session_frf(self, evaluate, P: np.ndarray, target: int) -> dict[str, np.ndarray]:
+        """FRFs (n_sets, n_freq) of a target's group for parameter sets P, its softening
+        springs linearised at the input level of the target's session."""
         if not self.softening:
-            return P
+            return evaluate(P)
         frf = self.measured[target].frf
-        return equivalent_parameters(self.model, P, frf.freq_hz, frf.input_psd, self.softening)
+        if self.linearisation == "gaussian":
+            return evaluate(equivalent_parameters(self.model, P, frf.freq_hz, frf.input_psd,
+                                                  self.softening))
+        sets, w = envelope_sets(self.model, P, frf.freq_hz, frf.input_psd, self.softening)
+        out = evaluate(sets.reshape(-1, sets.shape[-1]))
+        return {k: np.einsum("snf,n->sf", H.reshape(*sets.shape[:2], -1), w)
+                for k, H in out.items()}
 
     def responses(self, X: np.ndarray) -> list[np.ndarray]:
         """Model FRFs of every target, each (n_sets, n_freq)."""
@@ -214,7 +230,7 @@ class FitProblem:
         self.n_eval += len(X)
         out: list[np.ndarray | None] = [None] * len(self.measured)
         for (_, members), evaluate in zip(self._groups, self._prepared[1]):
-            frf = evaluate(self.session_params(P, members[0][0]))
+            frf = self.session_frf(evaluate, P, members[0][0])
             for i, take in members:
                 H = frf[self.measured[i].output]
                 out[i] = H if take is None else H[:, take]

@@ -18,7 +18,10 @@ iterated to consistency against each session's own input spectrum
     sigma^2 = integral |H_d(f; k_eq)|^2 S_aa(f) df
 
 with ``H_d`` the element's stretch per base acceleration (a ``deflection`` output) and
-``S_aa`` the one-sided PSD of the base acceleration, (m/s^2)^2/Hz.
+``S_aa`` the one-sided PSD of the base acceleration, (m/s^2)^2/Hz. One k_eq per spring
+keeps the apparent-mass peak as sharp as a linear model's; :func:`envelope_sets` spreads
+the stiffness over the response envelope (same mean), which broadens it as the nonlinear
+body does at strong softening.
 
 :func:`nonlinear_terms` finds, for every element with ``kn``, its linearised stretch
 ``delta = g . q + g_u u`` and how its force enters each output, from the model engine
@@ -213,17 +216,26 @@ def softening_elements(model) -> list[Softening]:
 
 
 def stretch_rms(model, P: np.ndarray, freq_hz: np.ndarray, input_psd: np.ndarray,
-                output: str) -> np.ndarray:
-    """rms stretch (m) of an element for each parameter set (n_sets,)."""
-    H = model.frf(freq_hz, P, outputs=[output])[output]
-    H = H if H.ndim == 2 else H[None, :]
-    return np.sqrt(np.trapezoid(np.abs(H) ** 2 * input_psd[None, :], freq_hz, axis=-1))
+                output: str | Sequence[str]) -> np.ndarray:
+    """rms stretch (m) of elements for each parameter set, from one FRF evaluation.
+
+    ``output``: a deflection output name, giving (n_sets,), or a list of them, giving
+    (n_sets, len(output)).
+    """
+    names = [output] if isinstance(output, str) else list(output)
+    H = model.frf(freq_hz, P, outputs=names)
+    rms = np.stack([np.sqrt(np.trapezoid(np.abs(np.atleast_2d(H[n])) ** 2 * input_psd[None, :],
+                                         freq_hz, axis=-1)) for n in names], axis=-1)
+    return rms[:, 0] if isinstance(output, str) else rms
 
 
 def equivalent_parameters(model, P: np.ndarray, freq_hz: np.ndarray, input_psd: np.ndarray,
                           softening: list[Softening], iterations: int = 30,
                           rtol: float = 1e-6) -> np.ndarray:
     """Parameters with each softening stiffness replaced by its k_eq at this input level.
+
+    A damped fixed-point iteration, all springs at once (one FRF evaluation per step):
+    ``k <- (k + k_eq(sigma(k))) / 2`` until no k moves by ``rtol`` of its k0.
 
     Parameters
     ----------
@@ -238,16 +250,83 @@ def equivalent_parameters(model, P: np.ndarray, freq_hz: np.ndarray, input_psd: 
     if input_psd is None:
         raise ModelError(f"model {model.name}: softening needs the input spectrum of each "
                          "session; re-run 'seatfit estimate' (older stores lack it)")
-    k0 = {s.k_col: P[:, s.k_col].copy() for s in softening}
+    k_cols = [s.k_col for s in softening]
+    k0, kn = P[:, k_cols].copy(), P[:, [s.kn_col for s in softening]]
+    outputs = [s.output for s in softening]
     for _ in range(iterations):
-        change = 0.0
-        for s in softening:
-            sigma = stretch_rms(model, P, freq_hz, input_psd, s.output)
-            target = np.maximum(equivalent_stiffness(k0[s.k_col], P[:, s.kn_col], sigma),
-                                K_FLOOR * k0[s.k_col])
-            new = 0.5 * (P[:, s.k_col] + target)          # damped fixed-point step
-            change = max(change, float(np.max(np.abs(new - P[:, s.k_col]) / k0[s.k_col])))
-            P[:, s.k_col] = new
+        sigma = stretch_rms(model, P, freq_hz, input_psd, outputs)
+        target = np.maximum(equivalent_stiffness(k0, kn, sigma), K_FLOOR * k0)
+        new = 0.5 * (P[:, k_cols] + target)                # damped fixed-point step
+        change = float(np.max(np.abs(new - P[:, k_cols]) / k0))
+        P[:, k_cols] = new
         if change < rtol:
             break
     return P
+
+
+# -- frequency domain: random-amplitude (envelope) linearisation -------------------------
+
+ENVELOPE_NODES = 8      # quadrature nodes over the envelope; 6 already agree to 1e-4 (8-DOF)
+
+
+def envelope_weights(nodes: int = ENVELOPE_NODES) -> tuple[np.ndarray, np.ndarray]:
+    """Normalised envelope amplitudes ``a_i`` and weights ``w_i`` of the envelope mixture.
+
+    ``u = A^2 / (2 sigma^2)`` of a narrow-band Gaussian stretch's envelope ``A`` is
+    exponential; weighted by the input power, which grows as ``A^2`` (see
+    :func:`envelope_sets`), it is Gamma(2), integrated here by Gauss-Laguerre (alpha = 1).
+    ``a_i = sqrt(u_i) / sum_j w_j sqrt(u_j)``, so that ``sum w_i a_i = 1`` exactly.
+    """
+    from scipy.special import roots_genlaguerre
+
+    u, w = roots_genlaguerre(int(nodes), 1.0)
+    w = w / w.sum()
+    a = np.sqrt(u)
+    return a / float(w @ a), w
+
+
+def envelope_sets(model, P: np.ndarray, freq_hz: np.ndarray, input_psd: np.ndarray,
+                  softening: list[Softening], nodes: int = ENVELOPE_NODES
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Parameter sets and weights whose weighted FRF is the envelope-linearised model.
+
+    Statistical linearisation (:func:`equivalent_parameters`) gives one stiffness per
+    spring, so its apparent-mass peak is as sharp as a linear model's. Under random
+    vibration the nonlinear body is rather a linear system whose stiffness follows the
+    slowly varying envelope ``A`` of the response: the describing function of eq. (2) is
+    ``k(A) = k0 - (8 / 3 pi) kn A``. An H1 (CSD) estimate averages ``H(f; k(A))`` over
+    time weighted by the input power at each moment, and near the resonance that power
+    grows as ``A^2``. With the Rayleigh envelope of a Gaussian stretch this weighting gives
+    the mean stiffness ``k0 - 2 sqrt(2/pi) kn sigma``: statistical linearisation's k_eq,
+    exactly. So the mixture keeps k_eq on average and adds the spread that broadens and
+    lowers the peak::
+
+        H(f) = sum_i w_i H(f; k_i),   k_i = k0 - (k0 - k_eq) a_i    (a_i, w_i: envelope_weights)
+
+    All springs share one normalised envelope (one mode dominates their stretches near the
+    principal resonance); sigma and k_eq are those of :func:`equivalent_parameters`. This
+    is a refinement beyond Liu & Qiu (who integrated eq. 2 in time). On the 8-DOF
+    model at 0.45 x Table 4's kn and 1.0 m/s^2 it is within 3.3 % of time domain + CSD
+    (16 records pooled) where statistical linearisation is 6.5 % off at the peak; at 0.25
+    and 0.5 m/s^2 both are within 1.3 % (``tests/test_8dof_nonlinear.py``).
+
+    Parameters
+    ----------
+    model, P, freq_hz, input_psd, softening : as :func:`equivalent_parameters` (k columns
+        of ``P`` hold k0).
+    nodes : quadrature nodes over the envelope.
+
+    Returns
+    -------
+    sets : (n_sets, nodes, n_par) parameters, the softening k columns at ``k_i``.
+    weights : (nodes,) summing to 1.
+    """
+    P = np.atleast_2d(np.asarray(P, dtype=float))
+    a, w = envelope_weights(nodes)
+    sets = np.repeat(P[:, None, :], len(a), axis=1)
+    if softening:
+        P_eq = equivalent_parameters(model, P, freq_hz, input_psd, softening)
+        for s in softening:
+            k0, drop = P[:, s.k_col, None], (P - P_eq)[:, s.k_col, None]
+            sets[:, :, s.k_col] = np.maximum(k0 - drop * a[None, :], K_FLOOR * k0)
+    return sets, w

@@ -13,7 +13,9 @@
 # 60 s, CSD method eq. 3 at 0.25 Hz); in the frequency domain by statistical
 # linearisation at a given input PSD (seatfit.models.nonlinear.equivalent_parameters,
 # k_eq = k0 - 2 sqrt(2/pi) kn sigma_d iterated with sigma_d from the linearised model),
-# which the fit uses for every session's own input spectrum. The FRFs of this model as
+# or, with model.linearisation: envelope, by the describing-function stiffness averaged
+# over the response envelope (envelope_sets), which the fit uses for every session's own
+# input spectrum. The FRFs of this model as
 # such (LinearModel.frf) are at zero amplitude (k = k0). The stretch_* outputs are the
 # elements' deflections per base acceleration (kind deflection), needed for sigma_d.
 name: vertical-8dof-localised-nl
