@@ -18,14 +18,18 @@ compare the ratios, not the seconds):
    call); (c) all 24 free with the shipped config's options (maxiter 500, finished by the
    gradient method: ``polish``). Reported: wall and CPU time, objective calls, final
    objective, worst relative parameter error.
-3. vertical-8dof-localised-nl at Table 4's kn x 0.5: time-domain simulation (60 s,
-   100 Hz) at 0.25, 0.5, 1.0 m/s^2 rms -- target under 0.5 s -- against the relaxation
-   before issue 7's speed work (bench_simulate.simulate_before; best of 3, interleaved),
-   and the equivalent linearisation: wall times.
+3. vertical-8dof-localised-nl at Table 4's kn x KN_SCALE (tests/test_8dof_nonlinear.py):
+   time-domain simulation (60 s, 100 Hz) at 0.25, 0.5, 1.0 m/s^2 rms -- target under
+   0.5 s -- against the relaxation before issue 7's speed work
+   (bench_simulate.simulate_before; best of 3, interleaved); statistical linearisation
+   (all springs per FRF evaluation) against commit LINEARISATION_BEFORE's (one evaluation
+   per spring and step); one objective call of the AMzz fit with the envelope
+   linearisation against the Gaussian one.
 """
 
 from __future__ import annotations
 
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -36,13 +40,15 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "tests"))
 sys.path.insert(0, str(HERE))
 
-from bench_models import OVERHEAD_BEFORE, code_before                   # noqa: E402
+from bench_models import OVERHEAD_BEFORE, code_before, module_at, ms_per_call  # noqa: E402
 from bench_simulate import BEFORE, best_of, simulate_before             # noqa: E402
 from seatfit.fit.optimizers import complex_box                         # noqa: E402
-from seatfit.fit.problem import FitProblem                              # noqa: E402
+from seatfit.fit.problem import FitProblem, Measured, parameter_set     # noqa: E402
 from seatfit.models.mechanism import build                              # noqa: E402
 from seatfit.models.nonlinear import equivalent_parameters, softening_elements  # noqa: E402
 from seatfit.simulate import random_excitation, simulate                # noqa: E402
+from seatfit.spectral.frf import FRF                                    # noqa: E402
+from test_8dof_nonlinear import KN_SCALE                                # noqa: E402
 from test_8dof_recovery import TABLE2, problem                          # noqa: E402
 
 TRUTH = dict(TABLE2, ktz=86423.0, kmz=18873.0, kfz=64537.0, kv=27216.0, ktx=23217.0,
@@ -50,6 +56,16 @@ TRUTH = dict(TABLE2, ktz=86423.0, kmz=18873.0, kfz=64537.0, kv=27216.0, ktx=2321
 FIT_TARGET_S = 30.0
 SIM_TARGET_S = 0.5
 BEFORE_FIT = {"union_grids": False, "trials_per_call": 1}   # the evaluation before
+LINEARISATION_BEFORE = "75fd5c2"    # statistical linearisation one spring at a time
+
+
+def linearisation_before():
+    """equivalent_parameters as of LINEARISATION_BEFORE, or None without the git history."""
+    try:
+        return module_at(LINEARISATION_BEFORE, "seatfit/models/nonlinear.py",
+                         "nonlinear_before", "seatfit.models").equivalent_parameters
+    except (OSError, subprocess.CalledProcessError):
+        return None
 
 
 def make_problem(free, union_grids=True, code=(build, FitProblem)):
@@ -126,10 +142,12 @@ def main():
           f"{max(abs(e) for e in err_pol.values()):.1e}")
     base = build("vertical-8dof-localised-nl")
     keys = ("ktz", "kmz", "kfz", "ktx", "kmx", "kfx", "kv")
-    spec = base.spec.with_values({f"kn_{k}": base.spec.parameters[f"kn_{k}"].value * 0.5 for k in keys})
+    spec = base.spec.with_values({f"kn_{k}": base.spec.parameters[f"kn_{k}"].value * KN_SCALE
+                                  for k in keys})
     model = build(spec)
     soft = softening_elements(model)
     before = simulate_before()
+    el_before = linearisation_before()
     worst = 0.0
     for rms in (0.25, 0.5, 1.0):
         motion = random_excitation(60.0, 100.0, rms, np.random.default_rng(11), (0.25, 30.0))
@@ -146,12 +164,32 @@ def main():
             diff = np.max(np.abs(r.outputs["AMzz"] - r_old.outputs["AMzz"]))
             line += (f", before ({BEFORE}) {t_old:.3f} s: {t_old / t_td:.1f}x; AMzz differs "
                      f"by {diff / np.max(np.abs(r_old.outputs['AMzz'])):.0e} of its peak")
+        print(line)
         f = np.arange(1, 121) * 0.25
-        _, t_el, _ = timed(lambda: equivalent_parameters(
-            model, model.defaults[None, :], f, np.full(f.size, rms ** 2 / 29.75), soft))
-        print(f"{line}; linearisation {t_el:.2f} s")
+        psd = np.full(f.size, rms ** 2 / 29.75)
+        fns = [lambda: equivalent_parameters(model, model.defaults[None, :], f, psd, soft)]
+        if el_before is not None:
+            fns.append(lambda: el_before(model, model.defaults[None, :], f, psd, soft))
+        ms = ms_per_call(fns, calls=5, rounds=3)
+        line = f"  statistical linearisation {ms[0]:.1f} ms"
+        if el_before is not None:
+            k_now, k_then = (fn()[0, [s.k_col for s in soft]] for fn in fns)
+            line += (f", before ({LINEARISATION_BEFORE}) {ms[1]:.1f} ms: {ms[1] / ms[0]:.1f}x;"
+                     f" k_eq differ by {np.max(np.abs(k_now / k_then - 1)):.0e}")
+        print(line)
     print(f"time-domain target < {SIM_TARGET_S} s: worst {worst:.3f} s "
           f"({'met' if worst < SIM_TARGET_S else 'NOT met'})")
+    f = np.arange(1, 61) * 0.25
+    frf = FRF(f, model.frf(f, outputs=["AMzz"])["AMzz"], "kg",
+              input_psd=np.full(f.size, 1.0 / 29.75))
+    fixed = {n: v for n, v in zip(model.param_names, model.defaults) if not n.startswith("kn_")}
+    problems = [FitProblem(model, parameter_set(model, fixed=fixed),
+                           [Measured("s", "am", "AMzz", frf)], "modphase", linearisation=lin)
+                for lin in ("gaussian", "envelope")]
+    x = problems[0].x0[None, :]
+    (t_g, _), (t_e, _) = objective_ms(problems, x, calls=5, rounds=3)
+    print(f"nl objective call at 1.0 m/s^2 (7 kn free): gaussian {t_g:.1f} ms, envelope "
+          f"{t_e:.1f} ms ({t_e / t_g:.2f}x)")
 
 
 if __name__ == "__main__":
