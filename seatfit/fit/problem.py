@@ -139,8 +139,9 @@ class FitProblem:
         the equality test and the benchmark's baseline).
     linearisation : how softening springs (``kn``) are evaluated at each session's input
         level: "gaussian" (statistical linearisation, ``equivalent_parameters``) or
-        "envelope" (``envelope_sets``: a weighted sum over the response envelope, about
-        8 model evaluations per parameter set; closer at strong softening).
+        "envelope" (``envelope_sets``: a weighted sum over the response envelope, 8 more
+        model evaluations per parameter set, about 1.05x the call; closer at strong
+        softening).
 
     A problem does not change after construction (targets a tuple, options read-only),
     so what its first evaluation prepares (``_prepared``) stays valid.

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
+from scipy.special import roots_genlaguerre
 
 from seatfit.errors import ModelError
 from seatfit.models.spec import ModelSpec
@@ -277,8 +278,6 @@ def envelope_weights(nodes: int = ENVELOPE_NODES) -> tuple[np.ndarray, np.ndarra
     :func:`envelope_sets`), it is Gamma(2), integrated here by Gauss-Laguerre (alpha = 1).
     ``a_i = sqrt(u_i) / sum_j w_j sqrt(u_j)``, so that ``sum w_i a_i = 1`` exactly.
     """
-    from scipy.special import roots_genlaguerre
-
     u, w = roots_genlaguerre(int(nodes), 1.0)
     w = w / w.sum()
     a = np.sqrt(u)
@@ -291,15 +290,15 @@ def envelope_sets(model, P: np.ndarray, freq_hz: np.ndarray, input_psd: np.ndarr
     """Parameter sets and weights whose weighted FRF is the envelope-linearised model.
 
     Statistical linearisation (:func:`equivalent_parameters`) gives one stiffness per
-    spring, so its apparent-mass peak is as sharp as a linear model's. Under random
-    vibration the nonlinear body is rather a linear system whose stiffness follows the
-    slowly varying envelope ``A`` of the response: the describing function of eq. (2) is
-    ``k(A) = k0 - (8 / 3 pi) kn A``. An H1 (CSD) estimate averages ``H(f; k(A))`` over
-    time weighted by the input power at each moment, and near the resonance that power
-    grows as ``A^2``. With the Rayleigh envelope of a Gaussian stretch this weighting gives
-    the mean stiffness ``k0 - 2 sqrt(2/pi) kn sigma``: statistical linearisation's k_eq,
-    exactly. So the mixture keeps k_eq on average and adds the spread that broadens and
-    lowers the peak::
+    spring, so its apparent-mass peak is as sharp as a linear model's. Here the nonlinear
+    body under random vibration is treated as a linear system whose stiffness follows the
+    envelope ``A`` of the response (assumed slowly varying): the describing function of
+    eq. (2) is ``k(A) = k0 - (8 / 3 pi) kn A``. An H1 (CSD) estimate averages
+    ``H(f; k(A))`` over time weighted by the input power at each moment, and near the
+    resonance that power grows as ``A^2``. With the Rayleigh envelope of a Gaussian stretch
+    this weighting gives the mean stiffness ``k0 - 2 sqrt(2/pi) kn sigma``: statistical
+    linearisation's k_eq, exactly (before the K_FLOOR clip). So the mixture keeps k_eq on
+    average and adds the spread that broadens and lowers the peak::
 
         H(f) = sum_i w_i H(f; k_i),   k_i = k0 - (k0 - k_eq) a_i    (a_i, w_i: envelope_weights)
 
@@ -327,6 +326,7 @@ def envelope_sets(model, P: np.ndarray, freq_hz: np.ndarray, input_psd: np.ndarr
     if softening:
         P_eq = equivalent_parameters(model, P, freq_hz, input_psd, softening)
         for s in softening:
-            k0, drop = P[:, s.k_col, None], (P - P_eq)[:, s.k_col, None]
+            k0 = P[:, s.k_col, None]
+            drop = k0 - P_eq[:, s.k_col, None]                 # k0 - k_eq
             sets[:, :, s.k_col] = np.maximum(k0 - drop * a[None, :], K_FLOOR * k0)
     return sets, w

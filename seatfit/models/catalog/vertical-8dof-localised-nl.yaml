@@ -15,9 +15,9 @@
 # k_eq = k0 - 2 sqrt(2/pi) kn sigma_d iterated with sigma_d from the linearised model),
 # or, with model.linearisation: envelope, by the describing-function stiffness averaged
 # over the response envelope (envelope_sets), which the fit uses for every session's own
-# input spectrum. The FRFs of this model as
-# such (LinearModel.frf) are at zero amplitude (k = k0). The stretch_* outputs are the
-# elements' deflections per base acceleration (kind deflection), needed for sigma_d.
+# input spectrum. The FRFs of this model as such (LinearModel.frf) are at zero amplitude
+# (k = k0). The stretch_* outputs are the elements' deflections per base acceleration
+# (kind deflection), needed for sigma_d.
 name: vertical-8dof-localised-nl
 aliases: [8dof-nl]
 description: vertical-8dof-localised with quadratic softening (eq. 2, Table 4) on the six seat-interface springs and the viscera
