@@ -23,8 +23,10 @@ What is compared, over 0.25-15 Hz, in modulus of the overall vertical apparent m
 * The time-domain estimate is pooled over RECORDS independent 60 s records (cross- and
   auto-spectra summed): one record's estimate scatters about its expectation by its
   random error, which the nonlinear distortion raises to ~5 % (1 sigma) near the peak at
-  1.0 m/s^2, and which no frequency-domain model can predict. Pooling 16 records divides
-  it by 4; the 5 % criterion applies to what remains, the systematic difference.
+  1.0 m/s^2, and which no frequency-domain model can predict. One record's estimate
+  strays from the pooled one by 2.6, 3.9 and 8.7 % at its worst frequency (median over
+  the 16 records) at the three magnitudes. Pooling 16 records divides the random error
+  by 4; the 5 % criterion applies to what remains, the systematic difference.
 * Statistical linearisation (Gaussian closure, one k_eq per spring) is within 1.1 % at
   0.25 and 0.5 m/s^2 but 6.5 % off at the 1.0 m/s^2 peak, whose broadening by the
   amplitude-dependent stiffness it cannot give. The envelope linearisation
