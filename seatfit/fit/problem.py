@@ -140,7 +140,7 @@ class FitProblem:
     linearisation : how softening springs (``kn``) are evaluated at each session's input
         level: "gaussian" (statistical linearisation, ``equivalent_parameters``) or
         "envelope" (``envelope_sets``: a weighted sum over the response envelope, 8 more
-        model evaluations per parameter set, about 1.05x the call; closer at strong
+        model evaluations per parameter set, about 1.14x the call; closer at strong
         softening).
 
     A problem does not change after construction (targets a tuple, options read-only),
