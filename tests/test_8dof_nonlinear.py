@@ -41,8 +41,9 @@ from scipy.special import gamma
 from seatfit.config import LINEARISATIONS
 from seatfit.fit.problem import FitProblem, Measured, parameter_set
 from seatfit.models.mechanism import build
-from seatfit.models.nonlinear import (SQRT_8_OVER_PI, envelope_sets, envelope_weights,
-                                      equivalent_parameters, softening_elements)
+from seatfit.models.nonlinear import (K_FLOOR, SQRT_8_OVER_PI, envelope_sets,
+                                      envelope_weights, equivalent_parameters,
+                                      equivalent_stiffness, softening_elements, stretch_rms)
 from seatfit.models.spec import spec_from_dict
 from seatfit.simulate import random_excitation, simulate
 from seatfit.spectral.frf import FRF, cross_spectra
@@ -208,6 +209,29 @@ def test_envelope_weighting_keeps_the_gaussian_equivalent_stiffness():
     k_df = k0 - 8 / (3 * np.pi) * kn * A
     assert np.isclose(np.sum(A ** 2 * k_df) / np.sum(A ** 2), k0 - SQRT_8_OVER_PI * kn,
                       rtol=2e-3)
+
+
+def test_linearisation_solves_its_defining_equation_set_by_set():
+    """k_eq = k0 - 2 sqrt(2/pi) kn sigma(k_eq) for every spring and set, to 1e-6 of k0;
+    a set whose springs all collapse (100 x kn at 2 m/s^2) sits at the floor and leaves
+    the others as they are alone."""
+    model = build("8dof-nl")
+    soft = softening_elements(model)
+    f = np.arange(0.25, 15.01, 0.25)
+    psd = np.full(f.size, 2.0 ** 2 / 29.75)
+    k_cols, kn_cols = [s.k_col for s in soft], [s.kn_col for s in soft]
+    P = np.repeat(model.defaults[None, :], 3, axis=0)
+    P[1, kn_cols] *= 100.0
+    P[2, kn_cols] *= 0.1
+    out = equivalent_parameters(model, P, f, psd, soft)
+    assert np.array_equal(out[1, k_cols], K_FLOOR * P[1, k_cols])
+    for i in range(3):
+        alone = equivalent_parameters(model, P[i:i + 1], f, psd, soft)[0]
+        assert np.allclose(out[i, k_cols], alone[k_cols], rtol=1e-6, atol=0)
+    sigma = stretch_rms(model, out, f, psd, [s.output for s in soft])
+    k0, kn = P[:, k_cols], P[:, kn_cols]
+    defined = np.maximum(equivalent_stiffness(k0, kn, sigma), K_FLOOR * k0)
+    assert np.max(np.abs(out[:, k_cols] - defined) / k0) < 1e-6
 
 
 def test_envelope_sets_leave_models_without_softening_alone():

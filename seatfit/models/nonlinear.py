@@ -285,7 +285,8 @@ def _anderson_step(X: np.ndarray, G: np.ndarray) -> np.ndarray:
     dR, dG = np.diff(R, axis=-1), np.diff(G, axis=-1)
     # gamma = argmin |R_last - dR gamma| per set (normal equations, lightly regularised)
     A = np.einsum("sjk,sjl->skl", dR, dR)
-    A += 1e-12 * np.trace(A, axis1=1, axis2=2)[:, None, None] * np.eye(A.shape[-1]) + 1e-300
+    ridge = 1e-12 * np.trace(A, axis1=1, axis2=2) + 1e-300        # > 0 when dR = 0
+    A += ridge[:, None, None] * np.eye(A.shape[-1])
     gamma = np.linalg.solve(A, np.einsum("sjk,sj->sk", dR, R[..., -1])[..., None])[..., 0]
     return np.maximum(G[..., -1] - np.einsum("sjk,sk->sj", dG, gamma), K_FLOOR)
 
