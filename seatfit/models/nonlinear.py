@@ -32,6 +32,7 @@ derivatives of ``K``, ``b_k`` and the output terms with respect to it are exactl
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -304,7 +305,14 @@ def envelope_weights(nodes: int = ENVELOPE_NODES) -> tuple[np.ndarray, np.ndarra
     :func:`envelope_sets`), it is Gamma(2), integrated here by Gauss-Laguerre (alpha = 1).
     ``a_i = sqrt(u_i) / sum_j w_j sqrt(u_j)``, so that ``sum w_i a_i = 1`` exactly.
     """
-    u, w = roots_genlaguerre(int(nodes), 1.0)
+    a, w = _envelope_nodes(int(nodes))
+    return a.copy(), w.copy()
+
+
+@functools.lru_cache(maxsize=8)
+def _envelope_nodes(nodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """The quadrature of envelope_weights, worked out once (about 0.1 ms) per node count."""
+    u, w = roots_genlaguerre(nodes, 1.0)
     w = w / w.sum()
     a = np.sqrt(u)
     return a / float(w @ a), w
