@@ -113,7 +113,8 @@ def run(config, models, out, force, as_json, quiet):
 
 @main.command()
 @click.argument("config", type=click.Path(dir_okay=False))
-@click.option("--fit", "fit_id", help="Diagnose the run of this fit (default: the latest).")
+@click.option("--fit", "fit_id", help="Diagnose the run of this fit (default: the latest run, "
+                                       "its fits of the first target set).")
 @click.option("--model", help="Impact studies: the contact law to start from, e.g. MS or HC+damping "
                               "(default: the first of impact.laws).")
 @click.option("--store", type=click.Path(dir_okay=False), help="Results store (default: the config's output).")

@@ -21,6 +21,7 @@ from .spectral.frf import FRF, frfs_from_tree, noverlap_for, nperseg_for
 from .spectral.quality import check_apparent_mass, warnings_for
 from .spectral.quantities import Settings, estimate_quantity
 from .cohort.engine import fit_jobs_from_config, plan_jobs
+from .fit.plan import target_sets
 from .fit.runner import FitResult, result_from_tree, result_tree, summary
 from .diagnose.run import diagnose as run_diagnosis
 from .diagnose.residuals import nonstationary
@@ -256,13 +257,21 @@ def read_fits(store: Path) -> dict[str, "FitResult"]:
     return {fid: result_from_tree(t) for fid, t in sorted(tree.items()) if fid != "_attrs"}
 
 
-def _baseline(fits: dict, fit_id: str | None, store: Path) -> list:
-    """The fits of one run (same batch, model and effects) as the chosen or latest fit."""
+def _baseline(fits: dict, fit_id: str | None, store: Path, primary: set[str]) -> list:
+    """The fits of one run (same batch, model, effects and targets) as the chosen fit.
+
+    Without ``fit_id``: the latest run's fits of the ``primary`` targets (the config's
+    first target set: with fit.target_sets, the joint fit the others follow), else of
+    the latest fit's targets.
+    """
     if fit_id is not None and fit_id not in fits:
         raise StoreError(f"{store}: no fit '{fit_id}'; fits: {', '.join(fits) or 'none'}")
-    chosen_id = fit_id or list(fits)[-1]
-    chosen = fits[chosen_id]
-    run = _run_of(chosen_id, store)
+    if fit_id is None:
+        latest = _run_of(list(fits)[-1], store)
+        in_run = [fid for fid in fits if _run_of(fid, store) == latest]
+        fit_id = ([fid for fid in in_run if set(fits[fid].gof) == primary] or in_run)[-1]
+    chosen = fits[fit_id]
+    run = _run_of(fit_id, store)
     return [f for fid, f in fits.items() if _run_of(fid, store) == run
             and f.model == chosen.model and f.effects == chosen.effects
             and set(f.gof) == set(chosen.gof)]
@@ -293,7 +302,7 @@ def diagnose(config_path: str | Path, fit_id: str | None = None, store: str | Pa
     store = Path(store) if store is not None else cfg.output
     spectra = read_spectra(store)
     fits = read_fits(store)
-    baseline = _baseline(fits, fit_id, store)
+    baseline = _baseline(fits, fit_id, store, {t.quantity for t in target_sets(cfg)[0]})
     # the baseline's own targets (one of fit.target_sets, say)
     specs = {t.quantity: t for ts in (cfg.fit.targets, *cfg.fit.target_sets) for t in ts}
     chosen = tuple(specs.get(q, TargetSpec(q)) for q in baseline[0].gof)

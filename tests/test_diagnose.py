@@ -3,7 +3,9 @@
 import json
 import math
 from pathlib import Path
+from types import SimpleNamespace
 
+import h5py
 import numpy as np
 import pytest
 from click.testing import CliRunner
@@ -139,3 +141,23 @@ def test_a_record_that_changes_halfway_is_flagged_non_stationary():
     assert nonstationary(steady) == []
     (note,) = nonstationary(changed)
     assert note.startswith("s1/am: the two halves")
+
+
+def test_the_default_baseline_is_the_latest_run_of_the_first_target_set(tmp_path):
+    """With fit.target_sets a run stores the joint fits and then each set's; diagnose
+    takes the joint ones (the config's first set), not the last set written."""
+    store = tmp_path / "s.h5"
+    runs = {"001": ("a", {"head", "leg"}), "002": ("a", {"head", "leg"}),
+            "003": ("a", {"leg"}), "004": ("b", {"head", "leg"}), "005": ("b", {"head"}),
+            "006": ("b", {"leg"})}
+    with h5py.File(store, "w") as f:
+        for fid, (run, _) in runs.items():
+            f.create_group(f"fits/{fid}").attrs["run"] = run
+    fits = {fid: SimpleNamespace(gof=dict.fromkeys(gof), model="m", effects=())
+            for fid, (_, gof) in runs.items()}
+    pick = lambda fit_id, primary: [fid for fid, fit in fits.items()  # noqa: E731
+                                    if any(fit is b for b in pipeline._baseline(
+                                        fits, fit_id, store, primary))]
+    assert pick(None, {"head", "leg"}) == ["004"]           # latest run, its joint fits
+    assert pick(None, {"trunk"}) == ["006"]                 # no such set: the latest fit's
+    assert pick("002", {"leg"}) == ["001", "002"]           # --fit: that fit's run and set
