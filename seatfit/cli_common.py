@@ -31,7 +31,8 @@ def one_line_errors(fn):
         except OSError as exc:
             if verbose:
                 traceback.print_exc()
-            click.echo(f"error: {exc.filename or ''}: {exc.strerror or exc}", err=True)
+            click.echo(f"error: {exc.filename or ''}: {exc.strerror or exc}; check the path "
+                       "and its permissions", err=True)
             sys.exit(1)
 
     return wrapper

@@ -161,3 +161,21 @@ def test_the_default_baseline_is_the_latest_run_of_the_first_target_set(tmp_path
     assert pick(None, {"head", "leg"}) == ["004"]           # latest run, its joint fits
     assert pick(None, {"trunk"}) == ["006"]                 # no such set: the latest fit's
     assert pick("002", {"leg"}) == ["001", "002"]           # --fit: that fit's run and set
+
+
+def test_a_config_that_cannot_be_written_leaves_the_store_as_it_was(study):
+    """--write-config is written inside the store's transaction: when it fails (here its
+    folder is a file), diagnose exits 1 with one line and the store keeps its bytes."""
+    path = synthetic_study(study[0].parent, study, effect=CASES["delay"][0])
+    store = load_config(path).output
+    before = store.read_bytes()
+    blocker = path.parent / "not-a-folder"
+    blocker.write_text("a file\n")
+    result = CliRunner().invoke(main, ["diagnose", str(path), "--write-config",
+                                       str(blocker / "suggested.yaml")])
+    assert result.exit_code == 1, result.output
+    errors = [line for line in result.output.splitlines() if line.startswith("error:")]
+    assert len(errors) == 1 and "not-a-folder" in errors[0], result.output
+    assert "Traceback" not in result.output
+    assert store.read_bytes() == before
+    assert sorted(p.name for p in path.parent.iterdir() if p.name.startswith(".")) == []
