@@ -155,9 +155,11 @@ def test_the_default_baseline_is_the_latest_run_of_the_first_target_set(tmp_path
             f.create_group(f"fits/{fid}").attrs["run"] = run
     fits = {fid: SimpleNamespace(gof=dict.fromkeys(gof), model="m", effects=())
             for fid, (_, gof) in runs.items()}
-    pick = lambda fit_id, primary: [fid for fid, fit in fits.items()  # noqa: E731
-                                    if any(fit is b for b in pipeline._baseline(
-                                        fits, fit_id, store, primary))]
+
+    def pick(fit_id, primary):
+        chosen = pipeline._baseline(fits, fit_id, store, primary)
+        return [fid for fid, fit in fits.items() if any(fit is b for b in chosen)]
+
     assert pick(None, {"head", "leg"}) == ["004"]           # latest run, its joint fits
     assert pick(None, {"trunk"}) == ["006"]                 # no such set: the latest fit's
     assert pick("002", {"leg"}) == ["001", "002"]           # --fit: that fit's run and set
