@@ -266,21 +266,21 @@ def _baseline(fits: dict, fit_id: str | None, store: Path, primary: set[str]) ->
     """
     if fit_id is not None and fit_id not in fits:
         raise StoreError(f"{store}: no fit '{fit_id}'; fits: {', '.join(fits) or 'none'}")
+    runs = _runs(store, fits)
     if fit_id is None:
-        latest = _run_of(list(fits)[-1], store)
-        in_run = [fid for fid in fits if _run_of(fid, store) == latest]
+        in_run = [fid for fid in fits if runs[fid] == runs[list(fits)[-1]]]
         fit_id = ([fid for fid in in_run if set(fits[fid].gof) == primary] or in_run)[-1]
     chosen = fits[fit_id]
-    run = _run_of(fit_id, store)
-    return [f for fid, f in fits.items() if _run_of(fid, store) == run
+    return [f for fid, f in fits.items() if runs[fid] == runs[fit_id]
             and f.model == chosen.model and f.effects == chosen.effects
             and set(f.gof) == set(chosen.gof)]
 
 
-def _run_of(fit_id: str, store: Path) -> str:
+def _runs(store: Path, fit_ids) -> dict[str, str]:
+    """fit id -> the run it came from (its ``run`` attribute), read in one opening."""
     import h5py
     with h5py.File(store, "r") as f:
-        return str(f[f"fits/{fit_id}"].attrs.get("run", fit_id))
+        return {fid: str(f[f"fits/{fid}"].attrs.get("run", fid)) for fid in fit_ids}
 
 
 def _config_with_effect(cfg: StudyConfig, entry: dict, path: Path, store: Path) -> str:
