@@ -66,6 +66,6 @@ model: {name: lateral-3dof-B}
 fit:
   targets: [am]
   objective: qe_complex
-  optimizer: gradient
+  optimizer: multistart     # the default: least squares from the start + Sobol starts
   seed: 1
   per: session

@@ -136,7 +136,7 @@ class FitSection:
     objective: str = "qe_complex"
     objective_options: dict[str, Any] = field(default_factory=dict)
     weights: str = "none"
-    optimizer: str = "hom"
+    optimizer: str = "multistart"
     options: dict[str, Any] = field(default_factory=dict)
     seed: int = 1
     per: str = "session"

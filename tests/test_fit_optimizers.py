@@ -95,7 +95,7 @@ def run(name, problem, seed=1, **opts):
 
 # -- registry and contract ------------------------------------------------------------
 def test_registry_names_and_study_defaults():
-    assert optimizers.names() == ("nelder-mead", "gradient", "ga", "hom", "complex")
+    assert optimizers.names() == ("multistart", "nelder-mead", "gradient", "ga", "hom", "complex")
     ga = optimizers.options("ga")
     assert (ga["pop_size"].default, ga["elites"].default, ga["crossover_prob"].default,
             ga["generations"].default) == (180, 18, 0.85, 100)
@@ -105,7 +105,7 @@ def test_registry_names_and_study_defaults():
 
 @pytest.mark.parametrize("name, opts", [
     ("nelder-mead", {}), ("gradient", {}), ("gradient", {"method": "lbfgsb"}),
-    ("ga", SMALL_GA), ("hom", SMALL_HOM), ("complex", {}),
+    ("ga", SMALL_GA), ("hom", SMALL_HOM), ("complex", {}), ("multistart", {}),
 ])
 def test_result_contract_on_the_delay_problem(name, opts):
     pb = delay_problem(x0=[6e4, 1000.0, 0.05])
@@ -119,6 +119,7 @@ def test_result_contract_on_the_delay_problem(name, opts):
 
 @pytest.mark.parametrize("name, opts", [
     ("ga", SMALL_GA), ("hom", SMALL_HOM), ("complex", {}), ("nelder-mead", {}), ("gradient", {}),
+    ("multistart", {}),
 ])
 def test_same_seed_same_bits(name, opts):
     a = run(name, delay_problem(), seed=42, **opts)
@@ -278,7 +279,7 @@ def test_unknown_optimizer_lists_valid_with_closest():
     with pytest.raises(FitError) as e:
         optimizers.get("gradeint")
     assert _one_line(e) == (
-        "fit.optimizer: unknown optimizer 'gradeint'; valid: complex, ga, gradient, hom, nelder-mead (closest: 'gradient')"
+        "fit.optimizer: unknown optimizer 'gradeint'; valid: complex, ga, gradient, hom, multistart, nelder-mead (closest: 'gradient')"
     )
 
 

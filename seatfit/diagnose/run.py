@@ -19,12 +19,13 @@ import numpy as np
 from ..effects import apply_effects
 from ..fit.plan import plan
 from ..fit.runner import FitResult, run_fit
+from ..fit.verdict import scaled_residuals
 from ..models.mechanism import build
 from ..models.spec import load_model
 from .residuals import Failure, find_failures
 from ..fit.metrics import SIGNIFICANT_DBIC
 from .search import (Candidate, Score, candidates, clipped_start,
-                     config_entry, mean_values, refit, score, scaled_residuals,
+                     config_entry, mean_values, refit, score,
                      search_objective, softening_guess, trends, variants)
 
 EXPLORE = 2      # candidates refitted from many starts after the first ranking

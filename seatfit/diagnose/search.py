@@ -5,7 +5,10 @@ the failures) is refitted from the baseline's own values (warm start) and scored
 same data by BIC with Gaussian residuals scaled by the random error:
 
     r = (H_meas - H_model) / (e |H_meas|)   (real and imaginary parts; N numbers)
-    BIC = N ln(SSR / N) + p ln N            (p: all varying parameters of all units)
+    BIC = N' ln(SSR / N) + p ln N'          (p: all varying parameters of all units)
+
+with N' the independent residuals among the N (adjacent Welch lines are correlated;
+:func:`seatfit.fit.verdict.independent_count`).
 
 Where sessions at several magnitudes exist the improvement must also hold out of sample:
 the baseline and the candidate are fitted jointly on all but one magnitude and score the
@@ -27,6 +30,7 @@ import numpy as np
 
 from ..fit.plan import plan
 from ..fit.runner import FitResult, run_fit
+from ..fit.verdict import independent_count, scaled_residuals
 from ..models.nonlinear import stretch_rms
 from .residuals import Failure
 
@@ -39,10 +43,12 @@ class Score:
     n: int
     p: int
     objective: float
+    n_eff: float = math.nan            # independent residuals (NaN: all n of them)
 
     @property
     def bic(self) -> float:
-        return self.n * math.log(max(self.ssr, 1e-300) / self.n) + self.p * math.log(self.n)
+        n_eff = self.n if math.isnan(self.n_eff) else self.n_eff
+        return n_eff * math.log(max(self.ssr, 1e-300) / self.n) + self.p * math.log(n_eff)
 
 
 @dataclass
@@ -66,27 +72,6 @@ class Candidate:
         return str(self.effect.get("at", "base"))
 
 
-def scaled_residuals(problem, x: np.ndarray) -> np.ndarray:
-    """Residuals of every target in standard deviations of the measurement.
-
-    Complex (real and imaginary parts) unless the problem's objective compares moduli
-    only (then ``(|H_meas| - |H_model|) / (e |H_meas|)``).
-    """
-    from ..fit import objectives
-    modulus = objectives.get(problem.objective_name).compares_modulus(
-        **problem.objective_options)
-    responses = problem.responses(np.asarray(x, dtype=float)[None, :])
-    parts = []
-    for m, H in zip(problem.measured, responses):
-        sigma = m.frf.random_error * np.abs(m.frf.H)
-        if modulus:
-            parts.append((np.abs(m.frf.H) - np.abs(H[0])) / sigma)
-        else:
-            z = (m.frf.H - H[0]) / sigma
-            parts += [z.real, z.imag]
-    return np.concatenate(parts)
-
-
 def search_objective(cfg) -> str:
     """The chi-square objective candidates are fitted and scored by (modulus if the
     study's objective ignores the phase)."""
@@ -97,9 +82,11 @@ def search_objective(cfg) -> str:
 
 def score(pairs) -> Score:
     """Score of a set of fitted units: [(problem, x, objective value)]."""
-    r = np.concatenate([scaled_residuals(p, x) for p, x, _ in pairs])
+    parts = [scaled_residuals(p, x) for p, x, _ in pairs]
+    r = np.concatenate(parts)
     return Score(float(r @ r), r.size, sum(len(p.names) for p, _, _ in pairs),
-                 float(sum(v for _, _, v in pairs)))
+                 float(sum(v for _, _, v in pairs)),
+                 sum(independent_count(p, part.size) for (p, _, _), part in zip(pairs, parts)))
 
 
 # -- signatures -> candidates ----------------------------------------------------------

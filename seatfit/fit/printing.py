@@ -22,8 +22,9 @@ def fit_report(s: dict) -> str:
              f"    model        {s['model']}   unit {s['unit']}",
              f"    objective    {s['objective']['name']} = {_g(s['objective']['value'], 6)}",
              f"    evaluations  {s['nfev']}   wall {s['wall_s']:.2f} s",
-             f"    AIC {_g(s['aic'], 6)}   BIC {_g(s['bic'], 6)}",
-             "[[Goodness of fit]]"]
+             f"    AIC {_g(s['aic'], 6)}   BIC {_g(s['bic'], 6)}"]
+    lines += verdict_lines(s.get("verdict"))
+    lines.append("[[Goodness of fit]]")
     rows = [("quantity", "session", "epsilon", "QE", "eps_a", "RE_avg %", "FVAL")]
     for q, by_session in s["gof"].items():
         for session, g in by_session.items():
@@ -44,6 +45,22 @@ def fit_report(s: dict) -> str:
                      p["units"], f"[{_g(p['lo'])}, {_g(p['hi'])}]", ", ".join(flags)))
     lines += _table(rows)
     return "\n".join(lines)
+
+
+def verdict_lines(v: dict | None) -> list[str]:
+    """The verdict (``fit.verdict``) in two lines: the evidence, and what it means."""
+    if not v:
+        return []
+    parts = ["converged" if v["converged"] else
+             f"NOT converged (a Gauss-Newton step would still gain {_g(v['optimality'], 2)})"]
+    if v.get("hits") is not None:
+        parts.append(f"{v['hits']} of {v['starts']} starts reached the best value")
+    if v["noise_floor"] == "unknown":
+        parts.append("noise floor unknown")
+    else:
+        parts.append(f"noise floor {v['noise_floor']} (chi2/nu {_g(v['chi2_ratio'], 4)}, "
+                     f"expected 1 +/- {_g(v['chi2_spread'], 2)})")
+    return [f"    verdict      {'; '.join(parts)}", f"                 {v['line']}"]
 
 
 def comparison(summaries: list[dict]) -> str:

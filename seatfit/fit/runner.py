@@ -15,6 +15,7 @@ from ..errors import FitError
 from ..spectral.frf import FRF, frfs_from_tree
 from . import metrics, optimizers
 from .problem import FitProblem, Measured
+from .verdict import Verdict, independent_fraction, verdict
 
 
 @dataclass(frozen=True)
@@ -25,7 +26,8 @@ class FitResult:
     at_bound, at_initial and stderr (NaN where unknown); ``corr`` is the correlation
     matrix of the varying parameters (``corr_names``); ``gof[quantity][session]`` holds
     epsilon, QE, eps_a, RE_avg and FVAL; ``model_frf[session][quantity]`` the model's
-    response on the measurement's frequencies.
+    response on the measurement's frequencies; ``verdict`` whether it can be believed
+    (:mod:`.verdict`; None for a fit stored before verdicts).
     """
 
     model: str
@@ -49,18 +51,24 @@ class FitResult:
     effects: tuple[dict, ...] = ()
     options: dict = field(default_factory=dict)
     message: str = ""
+    verdict: Verdict | None = None
 
 
-def information_criteria(residuals: np.ndarray, n_vary: int) -> tuple[float, float]:
-    """AIC and BIC of a least-squares fit with Gaussian errors (lmfit's definitions).
+def information_criteria(residuals: np.ndarray, n_vary: int, fraction: float = 1.0
+                         ) -> tuple[float, float]:
+    """AIC and BIC of a least-squares fit with Gaussian errors (lmfit's definitions),
+    counting independent residuals.
 
-    ``AIC = N ln(SSR/N) + 2 p``, ``BIC = N ln(SSR/N) + p ln N``; N residuals, p varying
-    parameters. Only differences between fits of the same data mean anything.
+    ``AIC = N' ln(SSR/N) + 2 p``, ``BIC = N' ln(SSR/N) + p ln N'``; N residuals of which
+    N' = ``fraction`` N are independent (adjacent Welch lines are correlated:
+    :func:`.verdict.independent_fraction`), p varying parameters. Only differences
+    between fits of the same data mean anything.
     """
     n = residuals.size
+    n_eff = fraction * n
     ssr = max(float(residuals @ residuals), np.finfo(float).tiny * n)
-    chi = n * np.log(ssr / n)
-    return chi + 2 * n_vary, chi + n_vary * np.log(n)
+    chi = n_eff * np.log(ssr / n)
+    return chi + 2 * n_vary, chi + n_vary * np.log(n_eff)
 
 
 def run_fit(problem: FitProblem, *, optimizer: str, options: dict, seed: int,
@@ -96,7 +104,7 @@ def run_fit(problem: FitProblem, *, optimizer: str, options: dict, seed: int,
             **problem.objective_options)
         model_frf.setdefault(m.session, {})[m.quantity] = FRF(m.frf.freq_hz, H[0], m.frf.units)
     r = np.asarray(problem.residuals(x[None, :]), dtype=float).ravel()
-    aic, bic = information_criteria(r, len(problem.names))
+    aic, bic = information_criteria(r, len(problem.names), independent_fraction(problem))
     return FitResult(
         model=problem.model.name, unit=unit,
         sessions=tuple(dict.fromkeys(m.session for m in problem.measured)),
@@ -107,14 +115,15 @@ def run_fit(problem: FitProblem, *, optimizer: str, options: dict, seed: int,
         aic=float(aic), bic=float(bic), wall_s=wall, effects=tuple(effects),
         options={k: (np.asarray(v).tolist() if isinstance(v, np.ndarray) else v)
                  for k, v in options.items()},
-        message=str(result.message))
+        message=str(result.message), verdict=verdict(problem, x, result.extra))
 
 
 def mean_frf(frfs: list[FRF], where: str) -> FRF:
     """The mean of several sessions' FRFs (the y study's "mean" approach).
 
     Complex mean of H; the random error of the mean is sqrt(sum e_i^2) / n (independent
-    sessions); coherence is the mean coherence; n_avg the total.
+    sessions); coherence is the mean coherence; n_avg the total; the independent fraction
+    of lines the first session's (every session is estimated with the same settings).
     """
     freq = frfs[0].freq_hz
     for f in frfs[1:]:
@@ -129,7 +138,7 @@ def mean_frf(frfs: list[FRF], where: str) -> FRF:
     n_avg = sum(f.n_avg or 0 for f in frfs) or None
     psd = (np.mean([f.input_psd for f in frfs], axis=0)
            if all(f.input_psd is not None for f in frfs) else None)
-    return FRF(freq, H, frfs[0].units, coh, err, n_avg, psd)
+    return FRF(freq, H, frfs[0].units, coh, err, n_avg, psd, frfs[0].independent_fraction)
 
 
 def fit_units(per: str, sessions, spectra: dict[str, dict[str, FRF]], targets) -> list[tuple[str, list]]:
@@ -184,7 +193,9 @@ def result_tree(r: FitResult, fit_id: str) -> dict:
                    "optimizer": r.optimizer, "seed": r.seed, "value": r.value,
                    "nfev": r.nfev, "n_points": r.n_points, "aic": r.aic, "bic": r.bic,
                    "wall_s": r.wall_s, "effects": list(r.effects), "options": r.options,
-                   "message": r.message},
+                   "message": r.message,
+                   **({} if r.verdict is None else {k: v for k, v in r.verdict.as_dict().items()
+                                                    if k != "line"})},
         "params": {"name": np.array(names), "value": col("value"), "lo": col("lo"),
                    "hi": col("hi"), "units": np.array(col("units")), "vary": col("vary"),
                    "initial": col("initial"), "at_bound": col("at_bound"),
@@ -209,6 +220,9 @@ def summary(r: FitResult, fit_id: str) -> dict:
                        "hi": p["hi"], "units": p["units"], "at_bound": p["at_bound"],
                        "at_initial": p["at_initial"], "vary": p["vary"]} for n, p in r.params.items()},
         "gof": r.gof, "aic": r.aic, "bic": r.bic, "nfev": r.nfev, "wall_s": r.wall_s,
+        "optimizer": r.optimizer, "message": r.message,
+        "verdict": None if r.verdict is None else {
+            k: (number(v) if isinstance(v, float) else v) for k, v in r.verdict.as_dict().items()},
     }
 
 
@@ -239,4 +253,4 @@ def result_from_tree(tree: dict) -> FitResult:
         trace=np.asarray(tree["trace"]), nfev=int(a["nfev"]), n_points=int(a["n_points"]),
         aic=float(a["aic"]), bic=float(a["bic"]), wall_s=float(a["wall_s"]),
         effects=tuple(load("effects")), options=json.loads(a["options"]),
-        message=str(a["message"]))
+        message=str(a["message"]), verdict=Verdict.from_attrs(a))

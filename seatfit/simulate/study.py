@@ -238,10 +238,10 @@ def _config(study, sessions, axis, am_outputs, force_cols, imu_names, columns, p
     if fit is None:
         if am_outputs:
             fit = {"targets": [q["name"] for q in quantities if q["kind"] == "apparent_mass"],
-                   "objective": "qe_complex", "optimizer": "hom", "seed": 1, "per": "session"}
+                   "objective": "qe_complex", "optimizer": "multistart", "seed": 1, "per": "session"}
         else:
             fit = {"targets": [q["name"] for q in quantities], "objective": "nie",
-                   "optimizer": "hom", "seed": 1, "per": "session"}
+                   "optimizer": "multistart", "seed": 1, "per": "session"}
     return {
         "study": study,
         "output": f"results/{study}.h5",

@@ -18,6 +18,7 @@ import numpy as np
 from scipy import signal
 
 from ..errors import DataError
+from .independence import independent_fraction
 
 
 @dataclass(frozen=True)
@@ -36,6 +37,10 @@ class FRF:
     n_avg : number of segments averaged.
     input_psd : one-sided auto-spectral density of the input (Pxx, units_x^2/Hz) on
         ``freq_hz``: the response level amplitude-dependent models are linearised at.
+    independent_fraction : the equivalent number of independent lines over the number
+        of lines (``spectral.independence``: adjacent lines of a tapered window are
+        correlated; Hann at 50 % overlap: 0.70). None where unknown (a model response,
+        an older store): counted as 1.
     """
 
     freq_hz: np.ndarray
@@ -45,6 +50,7 @@ class FRF:
     random_error: np.ndarray | None = None
     n_avg: int | None = None
     input_psd: np.ndarray | None = None
+    independent_fraction: float | None = None
 
     @property
     def magnitude(self) -> np.ndarray:
@@ -68,15 +74,19 @@ class FRF:
         return {"freq": self.freq_hz, "H": self.H, "coherence": self.coherence,
                 "random_error": self.random_error, "n_avg": self.n_avg,
                 "input_psd": self.input_psd,
-                "_attrs": {"units": self.units, **(attrs or {})}}
+                "_attrs": {"units": self.units, **({} if self.independent_fraction is None else
+                           {"independent_fraction": self.independent_fraction}),
+                           **(attrs or {})}}
 
     @classmethod
     def from_tree(cls, tree: dict) -> "FRF":
         n_avg = tree.get("n_avg")
+        attrs = tree.get("_attrs", {})
+        fraction = attrs.get("independent_fraction")
         return cls(np.asarray(tree["freq"]), np.asarray(tree["H"]),
-                   str(tree.get("_attrs", {}).get("units", "")), tree.get("coherence"),
+                   str(attrs.get("units", "")), tree.get("coherence"),
                    tree.get("random_error"), None if n_avg is None else int(n_avg),
-                   tree.get("input_psd"))
+                   tree.get("input_psd"), None if fraction is None else float(fraction))
 
     def __sub__(self, other: "FRF") -> "FRF":
         if not np.array_equal(self.freq_hz, other.freq_hz):
@@ -114,6 +124,7 @@ class Spectra:
     Pxy: np.ndarray     # cross-spectrum, mean(conj(X) Y), units_x units_y/Hz
     n_avg: int          # segments averaged
     n_eff: float        # equivalent number of independent averages (Welch 1967)
+    independent_fraction: float = 1.0   # independent lines / lines (spectral.independence)
 
     @property
     def coherence(self) -> np.ndarray:
@@ -219,7 +230,8 @@ def cross_spectra(x: np.ndarray, y: np.ndarray, *, fs: float, window: str, npers
     Pyy = np.mean(Y.real ** 2 + Y.imag ** 2, axis=0) * scale
     Pxy = np.mean(np.conj(X) * Y, axis=0) * scale
     freq = np.arange(nperseg // 2 + 1) * (fs / nperseg)   # exact multiples of df
-    return Spectra(freq, Pxx, Pyy, Pxy, n_avg, effective_averages(win, noverlap, n_avg))
+    return Spectra(freq, Pxx, Pyy, Pxy, n_avg, effective_averages(win, noverlap, n_avg),
+                   independent_fraction(win, noverlap, n_avg))
 
 
 def random_error(coherence: np.ndarray, n_eff: float) -> np.ndarray:
@@ -241,4 +253,4 @@ def estimate_frf(x: np.ndarray, y: np.ndarray, *, fs: float, window: str, nperse
                        detrend=detrend)
     g2 = sp.coherence
     return FRF(sp.freq_hz, sp.frf(estimator), units, g2, random_error(g2, sp.n_eff), sp.n_avg,
-               sp.Pxx)
+               sp.Pxx, sp.independent_fraction)

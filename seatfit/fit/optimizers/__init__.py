@@ -6,6 +6,7 @@
 =============  ==============================================================
 name           method
 =============  ==============================================================
+multistart     least squares (trf) from the start + Sobol starts, hit rule (default)
 nelder-mead    bounded Nelder–Mead (the y/x studies' constrained fminsearch)
 gradient       least squares 'trf' with bounds, or L-BFGS-B (the 7-DOF GBA)
 ga             real-coded genetic algorithm (180 / 18 / 0.85 / 100)
@@ -25,13 +26,14 @@ from types import ModuleType
 
 import numpy as np
 
-from seatfit.fit.optimizers import complex_box, genetic, gradient, hybrid, nelder_mead
+from seatfit.fit.optimizers import complex_box, genetic, gradient, hybrid, multistart, nelder_mead
 from seatfit.fit.optimizers.base import ArrayProblem, OptimizeResult, Option, Problem
 from seatfit.fit.parameters import choice_error
 
 __all__ = ["REGISTRY", "get", "minimize", "options", "names", "Problem", "ArrayProblem", "OptimizeResult", "Option"]
 
 REGISTRY: dict[str, ModuleType] = {
+    multistart.NAME: multistart,
     nelder_mead.NAME: nelder_mead,
     gradient.NAME: gradient,
     genetic.NAME: genetic,
@@ -65,7 +67,7 @@ def minimize(name: str, problem: Problem, rng: np.random.Generator, **opts) -> O
     Parameters
     ----------
     name : str
-        ``nelder-mead``, ``gradient``, ``ga``, ``hom`` or ``complex``.
+        ``multistart``, ``nelder-mead``, ``gradient``, ``ga``, ``hom`` or ``complex``.
     problem : Problem
     rng : numpy.random.Generator
         Made from ``fit.seed``.

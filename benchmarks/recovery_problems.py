@@ -1,0 +1,121 @@
+"""Random recovery problems for bench_recovery.py: a random truth, band and noise level.
+
+One problem of a model, drawn from its own ``numpy.random.SeedSequence``:
+
+* truth: every varying parameter at ``u`` uniform in [0.25, 0.75] of
+  ``BoxCoordinates(lower, upper)`` over the catalog bounds (log-uniform in the inner half
+  of the box for positive parameters spanning decades, linear otherwise); a draw whose
+  FRF is not finite over the band or whose lowest mode is not damped is drawn again
+  (counted in ``rejected``);
+* band 0.25 Hz .. f_hi, f_hi uniform in 10..30 Hz, on the Welch grid (df = 0.125 Hz);
+* data: the model FRF at the truth plus complex circular Gaussian noise of relative
+  standard deviation ``noise`` (uniform in 0.5..2 %), ``random_error = noise`` and the
+  coherence that gives that random error with N_AVG averages (bench_recovery.py says
+  why not simulated time histories);
+* fitted quantities: the model's apparent-mass outputs by ``qe_complex``, or, without
+  one, its transmissibility outputs by ``nie`` (the defaults of ``seatfit simulate``'s
+  study config); no weights; start: the catalog start, never the truth.
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass
+
+import numpy as np
+
+from seatfit.fit.optimizers.coordinates import BoxCoordinates
+from seatfit.fit.problem import FitProblem, Measured, parameter_set
+from seatfit.models.mechanism import build
+from seatfit.spectral.frf import FRF
+
+DF_HZ = 0.125
+F_LO_HZ = 0.25
+F_HI_HZ = (10.0, 30.0)
+NOISE = (0.005, 0.02)
+U_BOX = (0.25, 0.75)
+N_AVG = 15                  # 65 s records, 8 s Hann segments, 50 % overlap
+MAX_DRAWS = 1000
+
+
+@dataclass
+class RecoveryProblem:
+    model: str
+    index: int
+    problem: FitProblem
+    truth: np.ndarray           # varying parameters, in problem.names order
+    f_truth: float              # the objective at the truth
+    f_hi: float
+    noise: float
+    rejected: int               # truths drawn again (not finite / lowest mode undamped)
+    optimizer_seed: np.random.SeedSequence
+
+    def rng(self) -> np.random.Generator:
+        """A fresh generator from this problem's optimiser stream, the same for each
+        optimiser: made from a copy of the SeedSequence (a generator that spawns, as
+        scipy's Sobol does, advances the sequence it was made from)."""
+        seq = self.optimizer_seed
+        return np.random.default_rng(np.random.SeedSequence(seq.entropy, spawn_key=seq.spawn_key))
+
+
+def problem_seed(seed: int, model: str, index: int) -> np.random.SeedSequence:
+    """The child of ``SeedSequence(seed)`` for (model, problem): keyed by the model's name,
+    so a problem does not change with the other models or the number of problems run."""
+    root = np.random.SeedSequence(seed)
+    return np.random.SeedSequence(root.entropy, spawn_key=(zlib.crc32(model.encode()), index))
+
+
+def fitted_outputs(model) -> tuple[list[str], str]:
+    """(outputs, objective): the apparent masses by qe_complex, else the transmissibilities
+    by nie."""
+    for kind, objective in (("apparent_mass", "qe_complex"), ("transmissibility", "nie")):
+        outputs = [o for o in model.output_names if model.output_kind(o) == kind]
+        if outputs:
+            return outputs, objective
+    raise ValueError(f"model {model.name} has no apparent-mass or transmissibility output")
+
+
+def physical(model, full: dict, freq: np.ndarray, outputs: list[str]) -> bool:
+    """The FRF is finite over the band and the lowest mode is damped."""
+    H = model.frf(freq, full, outputs=outputs)
+    if not all(np.all(np.isfinite(h)) for h in H.values()):
+        return False
+    modes = model.modes(full)
+    return bool(modes) and np.isfinite(modes[0][1]) and modes[0][1] > 0
+
+
+def noisy_frf(H: np.ndarray, freq: np.ndarray, noise: float, units: str,
+              rng: np.random.Generator) -> FRF:
+    """``H`` plus complex circular Gaussian noise of relative sd ``noise``, as measured."""
+    z = (rng.standard_normal(H.size) + 1j * rng.standard_normal(H.size)) / np.sqrt(2)
+    coherence = 1.0 / (1.0 + 2.0 * N_AVG * noise ** 2)       # random_error(coherence) = noise
+    return FRF(freq, H + noise * np.abs(H) * z, units, np.full(H.size, coherence),
+               np.full(H.size, noise), N_AVG)
+
+
+def draw(name: str, seed: int, index: int) -> RecoveryProblem:
+    """Problem ``index`` of model ``name`` (module docstring)."""
+    model = build(name)
+    params = parameter_set(model)
+    box = BoxCoordinates(params.lower, params.upper)
+    outputs, objective = fitted_outputs(model)
+    data_seed, optimizer_seed = problem_seed(seed, name, index).spawn(2)
+    rng = np.random.default_rng(data_seed)
+    f_hi = rng.uniform(*F_HI_HZ)
+    noise = rng.uniform(*NOISE)
+    freq = np.arange(round(F_LO_HZ / DF_HZ), int(f_hi / DF_HZ) + 1) * DF_HZ
+    for rejected in range(MAX_DRAWS):
+        truth = box.to_x(rng.uniform(*U_BOX, size=len(params.names)))
+        full = params.full(truth)
+        if physical(model, full, freq, outputs):
+            break
+    else:
+        raise RuntimeError(f"{name}: no physical truth in {MAX_DRAWS} draws")
+    H = model.frf(freq, full, outputs=outputs)
+    measured = [Measured("s01", "am" if o == "apparent_mass" else o, o,
+                         noisy_frf(H[o], freq, noise, model.output_units(o), rng))
+                for o in outputs]
+    problem = FitProblem(model, params, measured, objective, weights="none")
+    f_truth = float(problem.objective(truth[None, :])[0])
+    return RecoveryProblem(name, index, problem, truth, f_truth, f_hi, noise, rejected,
+                           optimizer_seed)

@@ -1,0 +1,225 @@
+"""Multistart bounded least squares: the default fit, global by design, with its evidence.
+
+A biodynamic model's objective has several basins (a resonance can be made by either
+of two springs, a mass can trade against a damper), and a local method ends in the one
+its start lies in. This strategy runs :func:`scipy.optimize.least_squares` (trust-region
+reflective, bounds) from many starts and says how sure it is of the best one:
+
+1. Starts: the config/catalog start, then a scrambled Sobol sequence
+   (:class:`scipy.stats.qmc.Sobol`, seeded from ``rng``) in the box, in
+   :class:`~.coordinates.BoxCoordinates` (log-uniform for the positive parameters that
+   span decades: stiffness, damping, masses bounded by 0; linear otherwise). Sobol
+   points come in blocks of ``round_size`` (a power of 2 keeps the sequence balanced).
+2. Every start of a round runs at once (:mod:`.lockstep`): the residuals and the
+   forward-difference Jacobians (``n_par`` perturbed sets per Jacobian) that the
+   starts ask for are evaluated in ONE batched model call.
+3. After each round the best value so far is the candidate minimum; ``hits`` counts the
+   starts that ended within ``hit_rtol`` (relative) of it. The search stops when
+   ``hits >= min_hits`` (independent starts agreeing on the same lowest value are the
+   evidence that it is the global one) or when ``max_starts`` have run. ``hits`` and the
+   number of starts are recorded; ``success`` is False when the hit rule was not met.
+   A start still above ``abandon_ratio`` x the lowest value a start has finished at
+   that has lowered its value by less than 1 % over its last ``patience`` evaluations
+   is abandoned
+   (it sits in another basin, or crawls along a bound); it counts as a start, never
+   as a hit.
+   Whether the best point is a first-order point is the fit verdict's to say
+   (:mod:`seatfit.fit.verdict`), for every optimiser alike.
+
+Deterministic: the same rng state gives the same starts and the same bits.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import optimize
+from scipy.stats import qmc
+
+from seatfit.errors import FitError
+from seatfit.fit.optimizers import lockstep
+from seatfit.fit.optimizers.base import (
+    Evaluator,
+    OptimizeResult,
+    Option,
+    check_options,
+    check_rng,
+    boolean,
+    positive_float,
+    positive_int,
+)
+from seatfit.fit.optimizers.coordinates import BoxCoordinates
+
+NAME = "multistart"
+STALL = 0.99       # stalled: the best value fell by less than 1 % over `patience` evaluations
+
+
+def _power_of_two(key, v):
+    v = positive_int(key, v)
+    if v & (v - 1):
+        raise FitError(f"{key}={v} must be a power of 2 (1, 2, 4, 8, 16, ...): it keeps the "
+                       "Sobol sequence balanced")
+    return v
+
+
+OPTIONS = {
+    "round_size": Option(8, _power_of_two, "Sobol starts per round (a power of 2); the first round adds the config start"),
+    "max_starts": Option(64, positive_int, "Sobol starts at most (the config start not counted)"),
+    "min_hits": Option(3, positive_int, "starts that must reach the best value before the search stops"),
+    "hit_rtol": Option(1e-6, positive_float, "relative distance to the best value that counts as reaching it"),
+    "max_nfev": Option(100, positive_int, "residual evaluations per start (least_squares' max_nfev)"),
+    "patience": Option(10, positive_int, "evaluations over which a start far above the best must lower its value by 1 % or be abandoned"),
+    "abandon_ratio": Option(10.0, positive_float, "abandon a start still above this times the best finished value"),
+    "ftol": Option(1e-10, positive_float, "least_squares ftol"),
+    "xtol": Option(1e-10, positive_float, "least_squares xtol (box coordinates)"),
+    "gtol": Option(1e-10, positive_float, "least_squares gtol"),
+    "diff_step": Option(1e-7, positive_float, "forward-difference step, box coordinates"),
+    "include_start": Option(True, boolean, "the config start is the first start (false: Sobol starts only)"),
+}
+
+
+def minimize(problem, rng, **options) -> OptimizeResult:
+    """Minimise ``problem``'s sum of squared residuals from many starts (module docstring)."""
+    rng = check_rng(rng)
+    opts = check_options(NAME, options, OPTIONS)
+    ev = Evaluator(problem, NAME, need_finite=True)
+    if not ev.has_residuals():
+        raise FitError(f"{NAME}: the objective gives no residual vector; choose another "
+                       "optimizer (nelder-mead, ga)")
+    return run(ev, opts, rng)
+
+
+class _Start:
+    """One least_squares run in box coordinates; its requests go through ``request``
+    (batched with the other starts' by :func:`lockstep.run`).
+
+    Each residual request carries the forward-difference points of its Jacobian too
+    (n + 1 rows): least_squares asks for the Jacobian wherever it accepts a step, and a
+    batched row costs a few per cent of a call, so a step costs one round trip instead
+    of two. ``ssr``, ``u`` and ``evaluations`` are its best so far (read by the screen).
+    """
+
+    def __init__(self, u0: np.ndarray):
+        self.u0 = u0
+        self.ssr, self.u, self.evaluations = np.inf, u0, 0
+        self.history: list[float] = []       # best ssr after each evaluation
+        self.message = ""
+
+    def stalled(self, window: int) -> bool:
+        """Whether the best value fell by less than 1 % (STALL) over the last
+        ``window`` evaluations."""
+        return (len(self.history) > window
+                and self.history[-1] > STALL * self.history[-1 - window])
+
+    def __call__(self, request, h: float, opts: dict) -> "_Start":
+        n = self.u0.size
+        cache = {}
+
+        def evaluate(u):
+            step = np.where(u + h > 1.0, -h, h)
+            R = request(np.vstack([u, u + np.diag(step)]))
+            r = R[0]
+            cache["u"], cache["r"] = u.copy(), r
+            cache["J"] = ((R[1:] - r) / step[:, None]).T
+            ssr = float(r @ r)
+            self.evaluations += 1
+            if ssr < self.ssr:
+                self.ssr, self.u = ssr, u.copy()
+            self.history.append(self.ssr)
+
+        def fun(u):
+            evaluate(u)
+            return cache["r"]
+
+        def jac(u):
+            if not np.array_equal(cache.get("u"), u):
+                evaluate(u)
+            return cache["J"]
+
+        try:
+            res = optimize.least_squares(
+                fun, self.u0, jac=jac, bounds=(np.zeros(n), np.ones(n)), method="trf",
+                ftol=opts["ftol"], xtol=opts["xtol"], gtol=opts["gtol"],
+                max_nfev=opts["max_nfev"], x_scale=1.0)
+        except lockstep.Stopped:
+            self.message = "abandoned"
+            return self
+        if 2.0 * float(res.cost) <= self.ssr:
+            self.ssr, self.u = 2.0 * float(res.cost), np.asarray(res.x)
+        self.message = str(res.message)
+        return self
+
+
+def _screen(runs: list[_Start], best_final: list[float], opts: dict):
+    """Stop the starts that are above ``abandon_ratio`` times the lowest value a start
+    has finished at and have stalled: lowered by less than 1 % over their last
+    ``patience`` evaluations (a start still descending goes on, whatever its value)."""
+    def screen(waiting, finished):
+        for start in finished.values():
+            if isinstance(start, _Start) and start.message != "abandoned":
+                best_final[0] = min(best_final[0], start.ssr)
+        limit = opts["abandon_ratio"] * best_final[0]
+        return {i for i in waiting
+                if runs[i].ssr > limit and runs[i].stalled(opts["patience"])}
+    return screen
+
+
+def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
+    """Run the multistart search on an :class:`Evaluator` with checked options."""
+    n = ev.n
+    box = BoxCoordinates(ev.lower, ev.upper)
+    sobol = qmc.Sobol(n, scramble=True, seed=rng)
+    h = opts["diff_step"]
+
+    def residuals(U):
+        return ev.r(box.to_x(np.clip(U, 0.0, 1.0)))
+
+    starts: list[np.ndarray] = []
+    ends: list[tuple[float, np.ndarray, str]] = []     # (ssr, u, message) per start
+    trace = [ev.f1(ev.x0)]
+    rounds = []
+    best_ssr, hits = np.inf, 0
+    best_final = [np.inf]            # lowest value a start has finished at (the screen's)
+    used = 0
+    while True:
+        block = []
+        if not starts and opts["include_start"]:
+            block.append(np.clip(box.to_u(ev.x0), 0.0, 1.0))
+        take = min(opts["round_size"], opts["max_starts"] - used)
+        if take > 0:
+            block += list(sobol.random(opts["round_size"])[:take])
+            used += take
+        if not block:
+            break
+        starts += block
+        runs = [_Start(u0) for u0 in block]
+        out = lockstep.run([lambda req, run=run: run(req, h, opts) for run in runs],
+                           residuals, _screen(runs, best_final, opts))
+        for res in out:
+            if isinstance(res, _Start):
+                ends.append((res.ssr, res.u, res.message))
+            else:                               # a start the model cannot evaluate
+                ends.append((np.inf, np.full(n, np.nan), f"failed: {res}"))
+        ssr = np.array([e[0] for e in ends])
+        best_ssr = float(ssr.min())
+        hits = int(np.sum(ssr <= best_ssr * (1 + opts["hit_rtol"]) + np.finfo(float).tiny))
+        trace.append(float(ev.f1(box.to_x(ends[int(np.argmin(ssr))][1])))
+                     if np.isfinite(best_ssr) else np.inf)
+        rounds.append({"starts": len(ends), "best_ssr": best_ssr, "hits": hits})
+        if hits >= opts["min_hits"] or used >= opts["max_starts"]:
+            break
+    if not np.isfinite(best_ssr):
+        raise FitError(f"{NAME}: the model could not be evaluated from any of {len(ends)} starts; "
+                       f"{ends[0][2]}")
+    i_best = int(np.argmin([e[0] for e in ends]))
+    u_best = np.clip(ends[i_best][1], 0.0, 1.0)
+    x = ev.clip(box.to_x(u_best))
+    fx = ev.f1(x)
+    trace.append(fx)
+    met = hits >= opts["min_hits"]
+    message = (f"{hits} of {len(ends)} starts reached the best value" if met else
+               f"only {hits} of {len(ends)} starts reached the best value "
+               f"(min_hits={opts['min_hits']}); raise fit.options.max_starts")
+    return OptimizeResult(
+        x=x, fun=fx, nfev=ev.nfev, nit=len(rounds), trace=trace, message=message, success=met,
+        extra={"hits": hits, "starts": len(ends), "rounds": rounds,
+               "log_coordinates": [nm for nm, lg in zip(ev.names, box.log) if lg]})

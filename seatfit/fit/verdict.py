@@ -1,0 +1,189 @@
+"""Whether a fit can be believed: optimality, agreement of starts, and the noise floor.
+
+Every fit gets a :class:`Verdict`:
+
+* ``converged``: first-order optimality within the bounds. A Gauss-Newton step over the
+  parameters not held at a bound (in :class:`~.optimizers.coordinates.BoxCoordinates`)
+  would lower the sum of squared residuals by less than ``OPTIMALITY_RTOL`` of it
+  (``optimality`` is that fraction; it does not depend on the parameters' units).
+* ``hits`` / ``starts``: how many starts of a multistart search reached the best value
+  (None for single-start optimisers).
+* ``noise_floor``: the misfit in units of the measurement's random error e (Bendat &
+  Piersol, stored with each FRF): ``r = (H_meas - H_model) / (e |H_meas|)``, real and
+  imaginary parts (moduli only where the study's objective ignores the phase), at the
+  least chi-square next to the fit (:func:`chi2_refit`: the study's objective may weight
+  frequencies otherwise). With N
+  residuals and p fitted parameters, chi² = Σ r² has expectation ν = N - p, and, since
+  adjacent Welch lines are correlated (:mod:`seatfit.spectral.independence`), the spread
+  of a chi-square of ``N_eff`` terms: sd(chi²/ν) = sqrt(2 / N_eff) · N / ν. ``reached``
+  when chi²/ν <= 1 + 3 sd; ``not reached`` above, with the ratio; ``unknown`` where a
+  target has no random error.
+
+:func:`independent_count` is the one place the effective number of points is counted:
+the information criteria (:mod:`.runner`) and the diagnose stage's BIC use it too.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from . import objectives
+from .optimizers.coordinates import BoxCoordinates
+
+OPTIMALITY_RTOL = 1e-6     # converged: a Gauss-Newton step would gain less than this
+FLOOR_SIGMAS = 3.0         # chi²/ν above 1 + this many standard deviations: not reached
+ADVICE = ("the model misses something, or the optimiser stopped early: "
+          "run `seatfit diagnose`")
+
+
+@dataclass(frozen=True)
+class Verdict:
+    converged: bool
+    optimality: float                  # relative decrease a Gauss-Newton step would give
+    hits: int | None                   # starts that reached the best value
+    starts: int | None
+    noise_floor: str                   # reached | not reached | unknown
+    chi2_ratio: float | None           # chi² / ν
+    chi2_spread: float | None          # its expected standard deviation
+    n_independent: float               # N_eff: independent residuals
+
+    @property
+    def line(self) -> str:
+        """One plain line: what the verdict means for the user."""
+        if self.noise_floor == "reached" and self.converged:
+            return "the fit reaches the noise floor"
+        if self.noise_floor == "unknown":
+            start = "noise floor unknown (no random error in the data)"
+            return start if self.converged else start + "; " + ADVICE
+        return ADVICE
+
+    def as_dict(self) -> dict:
+        return asdict(self) | {"line": self.line}
+
+    @classmethod
+    def from_attrs(cls, attrs: dict) -> "Verdict | None":
+        """From a stored fit's attributes (None for a store written before verdicts)."""
+        if "noise_floor" not in attrs:
+            return None
+        get = lambda k: None if attrs.get(k) in (None, "null") else attrs[k]  # noqa: E731
+        hits, starts = get("hits"), get("starts")
+        ratio, spread = get("chi2_ratio"), get("chi2_spread")
+        return cls(bool(attrs["converged"]), float(attrs["optimality"]),
+                   None if hits is None else int(hits), None if starts is None else int(starts),
+                   str(attrs["noise_floor"]), None if ratio is None else float(ratio),
+                   None if spread is None else float(spread), float(attrs["n_independent"]))
+
+
+def scaled_residuals(problem, x: np.ndarray) -> np.ndarray | None:
+    """Residuals of every target in random errors of the measurement (module docstring),
+    shape (N,) for one parameter vector ``x`` or (n_sets, N) for a batch.
+
+    None when a target has no random error.
+    """
+    if any(m.frf.random_error is None for m in problem.measured):
+        return None
+    modulus = objectives.get(problem.objective_name).compares_modulus(
+        **problem.objective_options)
+    X = np.asarray(x, dtype=float)
+    responses = problem.responses(np.atleast_2d(X))
+    parts = []
+    for m, H in zip(problem.measured, responses):
+        sigma = m.frf.random_error * np.abs(m.frf.H)
+        if modulus:
+            parts.append((np.abs(m.frf.H) - np.abs(H)) / sigma)
+        else:
+            z = (m.frf.H - H) / sigma
+            parts += [z.real, z.imag]
+    r = np.concatenate(parts, axis=1)
+    return r[0] if X.ndim == 1 else r
+
+
+def independent_fraction(problem) -> float:
+    """N_eff / N over a problem's targets (lines weighted by count; 1 where unknown)."""
+    counts = np.array([m.frf.freq_hz.size for m in problem.measured], dtype=float)
+    fractions = np.array([1.0 if m.frf.independent_fraction is None
+                          else m.frf.independent_fraction for m in problem.measured])
+    return float(counts @ fractions / counts.sum())
+
+
+def independent_count(problem, n_residuals: int) -> float:
+    """The effective number of independent residuals among ``n_residuals``."""
+    return n_residuals * independent_fraction(problem)
+
+
+def optimality(problem, x: np.ndarray, rel_step: float = 1e-7) -> float:
+    """Relative decrease of Σr² a bounded Gauss-Newton step from ``x`` would give.
+
+    Forward differences in box coordinates (one batched call of n + 1 sets). Parameters
+    held at a bound by the gradient (at 0 with ∂Σr²/∂u > 0, at 1 with < 0) are left out;
+    over the others the step is ``lstsq(J, -r)`` and the decrease ``|J δ|² / |r|²``.
+    """
+    lo, hi = np.asarray(problem.lower, float), np.asarray(problem.upper, float)
+    finite = np.isfinite(lo) & np.isfinite(hi)
+    box = BoxCoordinates(np.where(finite, lo, 0.0), np.where(finite, hi, 1.0))
+    x = np.asarray(x, dtype=float)
+    scale = np.maximum(np.abs(x), 1.0)
+    u = np.where(finite, box.to_u(np.where(finite, x, 0.5)), x / scale)
+
+    def to_x(U):
+        return np.where(finite, box.to_x(np.where(finite, U, 0.5)), U * scale)
+
+    h = np.where(finite & (u + rel_step > 1.0), -rel_step, rel_step)
+    R = np.asarray(problem.residuals(to_x(np.vstack([u, u + np.diag(h)]))), dtype=float)
+    r, J = R[0], ((R[1:] - R[0]) / h[:, None]).T
+    ssr = float(r @ r)
+    if not np.isfinite(ssr) or ssr == 0:
+        return 0.0 if ssr == 0 else math.inf
+    g = J.T @ r
+    edge = 1e-9
+    held = finite & (((u <= edge) & (g > 0)) | ((u >= 1 - edge) & (g < 0)))
+    if held.all():
+        return 0.0
+    Jf = J[:, ~held]
+    delta = np.linalg.lstsq(Jf, -r, rcond=None)[0]
+    return float(np.sum((Jf @ delta) ** 2) / ssr)
+
+
+def chi2_refit(problem, x: np.ndarray) -> np.ndarray:
+    """The parameters of least chi-square next to ``x``: a local least-squares refit of
+    the scaled residuals from ``x``. A study's objective may weight the frequencies
+    otherwise (unweighted QE), and its optimum then has a larger chi-square than the
+    model can reach; the noise floor judges the model, so it is judged here."""
+    from .optimizers import ArrayProblem, minimize   # the optimisers import this module's kin
+
+    def residuals(X):
+        return scaled_residuals(problem, X)
+
+    chi = ArrayProblem(problem.names, problem.lower, problem.upper, np.asarray(x, float),
+                       lambda X: np.sum(residuals(X) ** 2, axis=1), residuals)
+    return minimize("gradient", chi, np.random.default_rng(0), maxiter=50).x
+
+
+def noise_floor(problem, x: np.ndarray) -> tuple[str, float | None, float | None, float]:
+    """(noise_floor, chi²/ν, its expected sd, N_eff) next to ``x`` (module docstring;
+    chi² at :func:`chi2_refit`)."""
+    if scaled_residuals(problem, x) is None:
+        n = sum(m.frf.freq_hz.size for m in problem.measured)
+        return "unknown", None, None, independent_count(problem, n)
+    r = scaled_residuals(problem, chi2_refit(problem, x))
+    n, p = r.size, len(problem.names)
+    n_eff = independent_count(problem, n)
+    nu = max(n - p, 1)
+    ratio = float(r @ r) / nu
+    spread = math.sqrt(2.0 / n_eff) * n / nu
+    return ("reached" if ratio <= 1.0 + FLOOR_SIGMAS * spread else "not reached"), ratio, spread, n_eff
+
+
+def verdict(problem, x: np.ndarray, extra: dict | None = None) -> Verdict:
+    """The verdict of a fit of ``problem`` ending at ``x``; ``extra`` is the optimiser's
+    (``hits`` and ``starts`` of a multistart search)."""
+    extra = extra or {}
+    decrease = optimality(problem, x)
+    floor, ratio, spread, n_eff = noise_floor(problem, x)
+    hits, starts = extra.get("hits"), extra.get("starts")
+    return Verdict(bool(decrease <= OPTIMALITY_RTOL), decrease,
+                   None if hits is None else int(hits), None if starts is None else int(starts),
+                   floor, ratio, spread, n_eff)
