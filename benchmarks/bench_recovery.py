@@ -22,8 +22,10 @@ SeedSequence(--seed) per model and problem; the same for each optimiser). Printe
 model and optimiser: successes, median wall time per problem, the expected run time to
 success ERT = total wall time / successes (COCO's convention) and its ratio to
 multistart's; for multistart how often its hit rule was met (extra['hits'] >= 3) and
-its optimality test passed (extra['converged']); every failure as f_fit / f_truth.
-Times are wall seconds of a shared machine: compare the ratios.
+the best point is first-order optimal (extra['converged'], or, from a multistart that
+leaves that test to the fit verdict, seatfit.fit.verdict.optimality, outside the timing);
+every failure as f_fit / f_truth and every exception. Times are wall seconds of a
+shared machine: compare the ratios.
 
 Data: the model FRF at the truth plus complex Gaussian noise, not simulated time
 histories. `seatfit simulate` + estimate costs about 1 s a problem (0.1 s of simulation,

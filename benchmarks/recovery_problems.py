@@ -6,7 +6,9 @@ One problem of a model, drawn from its own ``numpy.random.SeedSequence``:
   ``BoxCoordinates(lower, upper)`` over the catalog bounds (log-uniform in the inner half
   of the box for positive parameters spanning decades, linear otherwise); a draw whose
   FRF is not finite over the band or whose lowest mode is not damped is drawn again
-  (counted in ``rejected``);
+  (counted in ``rejected``). For a parameter bounded by [0, hi] (every lateral and
+  fore-aft one) the inner half is hi x 0.001..0.1: lateral-3dof-B's m1 (0-100 kg) is
+  drawn in 0.1-10 kg, its catalog start 48.3 kg sits at u = 0.92;
 * band 0.25 Hz .. f_hi, f_hi uniform in 10..30 Hz, on the Welch grid (df = 0.125 Hz);
 * data: the model FRF at the truth plus complex circular Gaussian noise of relative
   standard deviation ``noise`` (uniform in 0.5..2 %), ``random_error = noise`` and the

@@ -15,9 +15,12 @@ reflective, bounds) from many starts and says how sure it is of the best one:
    starts ask for are evaluated in ONE batched model call.
 3. After each round the best value so far is the candidate minimum; ``hits`` counts the
    starts that ended within ``hit_rtol`` (relative) of it. The search stops when
-   ``hits >= min_hits`` (independent starts agreeing on the same lowest value are the
-   evidence that it is the global one) or when ``max_starts`` have run. ``hits`` and the
-   number of starts are recorded; ``success`` is False when the hit rule was not met.
+   ``hits >= min_hits`` (independent starts agreeing on the same lowest value) and the
+   share of the box not yet seen to drain to any minimum found (:func:`unexplored`,
+   Boender & Rinnooy Kan's Bayesian estimate) is at most ``unexplored``: three starts can
+   agree on a wrong basin when a landscape has many, and the second rule asks for more
+   starts exactly then. Otherwise it stops when ``max_starts`` have run. ``hits``, the
+   starts and the estimate are recorded; ``success`` is False when the rule was not met.
    A start still above ``abandon_ratio`` x the lowest value a start has finished at
    that has lowered its value by less than 1 % over its last ``patience`` evaluations
    is abandoned
@@ -65,6 +68,7 @@ OPTIONS = {
     "round_size": Option(8, _power_of_two, "Sobol starts per round (a power of 2); the first round adds the config start"),
     "max_starts": Option(64, positive_int, "Sobol starts at most (the config start not counted)"),
     "min_hits": Option(3, positive_int, "starts that must reach the best value before the search stops"),
+    "unexplored": Option(0.05, positive_float, "the search also needs the Bayesian estimate of the unexplored share of the box below this"),
     "hit_rtol": Option(1e-6, positive_float, "relative distance to the best value that counts as reaching it"),
     "max_nfev": Option(100, positive_int, "residual evaluations per start (least_squares' max_nfev)"),
     "patience": Option(10, positive_int, "evaluations over which a start far above the best must lower its value by 1 % or be abandoned"),
@@ -163,6 +167,29 @@ def _screen(runs: list[_Start], best_final: list[float], opts: dict):
     return screen
 
 
+def _converged(message: str) -> bool:
+    """Whether a start ended at a local minimum (not abandoned, failed or out of budget)."""
+    return not message.startswith(("abandoned", "failed", "The maximum"))
+
+
+def unexplored(minima: list[float], unresolved: int, rtol: float) -> float:
+    """Boender & Rinnooy Kan's (1987) Bayesian estimate of the share of the box not yet
+    seen to drain to any minimum found: ``w (w + 1) / (n (n - 1))`` for ``n`` starts
+    that found ``w`` distinct minima. ``minima`` are the values of the starts that
+    converged (values within ``rtol`` are one minimum); the ``unresolved`` starts
+    (abandoned far above the best, or out of budget) count as samples of one more,
+    worse, minimum. Many starts agreeing on few minima make it small; every new
+    minimum raises it."""
+    values = np.sort(np.asarray(minima, dtype=float))
+    n = values.size + unresolved
+    if n < 2:
+        return 1.0
+    w = int(unresolved > 0)
+    if values.size:
+        w += 1 + int(np.sum(values[1:] > values[:-1] * (1 + rtol) + np.finfo(float).tiny))
+    return float(min(1.0, w * (w + 1) / (n * (n - 1))))
+
+
 def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
     """Run the multistart search on an :class:`Evaluator` with checked options."""
     n = ev.n
@@ -202,10 +229,13 @@ def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
         ssr = np.array([e[0] for e in ends])
         best_ssr = float(ssr.min())
         hits = int(np.sum(ssr <= best_ssr * (1 + opts["hit_rtol"]) + np.finfo(float).tiny))
+        left = unexplored([e[0] for e in ends if _converged(e[2])],
+                          sum(not _converged(e[2]) for e in ends), opts["hit_rtol"])
         trace.append(float(ev.f1(box.to_x(ends[int(np.argmin(ssr))][1])))
                      if np.isfinite(best_ssr) else np.inf)
-        rounds.append({"starts": len(ends), "best_ssr": best_ssr, "hits": hits})
-        if hits >= opts["min_hits"] or used >= opts["max_starts"]:
+        rounds.append({"starts": len(ends), "best_ssr": best_ssr, "hits": hits,
+                       "unexplored": left})
+        if (hits >= opts["min_hits"] and left <= opts["unexplored"]) or used >= opts["max_starts"]:
             break
     if not np.isfinite(best_ssr):
         raise FitError(f"{NAME}: the model could not be evaluated from any of {len(ends)} starts; "
@@ -215,11 +245,12 @@ def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
     x = ev.clip(box.to_x(u_best))
     fx = ev.f1(x)
     trace.append(fx)
-    met = hits >= opts["min_hits"]
+    met = hits >= opts["min_hits"] and left <= opts["unexplored"]
     message = (f"{hits} of {len(ends)} starts reached the best value" if met else
-               f"only {hits} of {len(ends)} starts reached the best value "
-               f"(min_hits={opts['min_hits']}); raise fit.options.max_starts")
+               f"{hits} of {len(ends)} starts reached the best value (min_hits="
+               f"{opts['min_hits']}), unexplored {left:.2f} (at most {opts['unexplored']}); "
+               "raise fit.options.max_starts")
     return OptimizeResult(
         x=x, fun=fx, nfev=ev.nfev, nit=len(rounds), trace=trace, message=message, success=met,
-        extra={"hits": hits, "starts": len(ends), "rounds": rounds,
+        extra={"hits": hits, "starts": len(ends), "rounds": rounds, "unexplored": left,
                "log_coordinates": [nm for nm, lg in zip(ev.names, box.log) if lg]})

@@ -1,0 +1,103 @@
+"""Fits that can be trusted: the multistart default finds the global basin, and every
+fit's verdict says whether it reached the noise floor.
+
+Truths: synthetic apparent masses of lateral-3dof-B at known parameters with complex
+Gaussian noise of random error 1 % (independent lines); a resonance the fitted
+model lacks (an attached mass on the base) for the fit that must not reach the floor.
+"""
+
+import h5py
+import numpy as np
+import pytest
+
+from seatfit.effects import apply_effects, parse_effect
+from seatfit.fit import optimizers
+from seatfit.fit.printing import fit_report
+from seatfit.fit.problem import FitProblem, Measured, parameter_set
+from seatfit.fit.runner import result_from_tree, result_tree, run_fit, summary
+from seatfit.io.store import read_tree, write_tree
+from seatfit.models.mechanism import build
+from seatfit.models.spec import load_model
+from seatfit.spectral.frf import FRF
+
+MODEL = build(load_model("lateral-3dof-B"))
+NAMES = MODEL.param_names
+FREQ = np.arange(2, 161) * 0.125          # 0.25-20 Hz
+
+
+def noisy_frf(H, seed, sigma_rel=0.01):
+    """H with the random error of the FRF convention: sigma_rel |H| in modulus and
+    sigma_rel rad in phase, so sigma_rel |H| in each of the real and imaginary parts."""
+    rng = np.random.default_rng(seed)
+    z = rng.standard_normal(H.size) + 1j * rng.standard_normal(H.size)
+    return FRF(FREQ, H * (1 + sigma_rel * z), "kg", np.full(FREQ.size, 0.99),
+               np.full(FREQ.size, sigma_rel), 20)
+
+
+def am(model, params):
+    return model.frf(FREQ, params, outputs=["apparent_mass"])["apparent_mass"]
+
+
+def problem(frf):
+    return FitProblem(MODEL, parameter_set(MODEL), [Measured("s1", "am", "apparent_mass", frf)],
+                      "qe_complex")
+
+
+def test_a_truth_in_another_basin_than_the_catalog_start_is_found():
+    factors = {"m1": 0.6, "m2": 1.8, "k1": 0.15, "k2": 4.0, "c2": 5.0, "k3": 3.0}
+    truth = MODEL.defaults * np.array([factors.get(n, 1.0) for n in NAMES])
+    p = problem(noisy_frf(am(MODEL, dict(zip(NAMES, truth))), seed=11))
+    at_truth = float(p.objective(truth[None])[0])
+    local = optimizers.minimize("gradient", p, np.random.default_rng(1))
+    assert local.fun > 10 * at_truth          # the catalog start lies in another basin
+    found = optimizers.minimize("multistart", p, np.random.default_rng(1))
+    assert found.fun <= 1.02 * at_truth
+    np.testing.assert_allclose(found.x[NAMES.index("k1")], truth[NAMES.index("k1")], rtol=0.05)
+
+
+def _fit(frf, seed=3):
+    return run_fit(problem(frf), optimizer="multistart", options={}, seed=seed,
+                   rng=np.random.default_rng(seed), unit="s1")
+
+
+def test_the_true_model_reaches_the_noise_floor():
+    truth = dict(zip(NAMES, MODEL.defaults * np.linspace(0.8, 1.2, len(NAMES))))
+    fit = _fit(noisy_frf(am(MODEL, truth), seed=5))
+    v = fit.verdict
+    assert v.noise_floor == "reached" and v.converged and v.hits >= 3
+    assert abs(v.chi2_ratio - 1.0) <= 3 * v.chi2_spread
+    assert summary(fit, "001")["verdict"]["noise_floor"] == "reached"
+    assert "noise floor reached" in fit_report(summary(fit, "001"))
+
+
+def test_a_model_missing_a_resonance_says_so_in_the_store_the_json_and_the_report(tmp_path):
+    effect = parse_effect("attached_mass:at=base,f0_hz=7,mass_kg=4,zeta=0.1")
+    with_cushion = build(apply_effects(load_model("lateral-3dof-B"), [effect]))
+    params = dict(zip(with_cushion.param_names, with_cushion.defaults))
+    fit = _fit(noisy_frf(am(with_cushion, params), seed=6))
+    v = fit.verdict
+    assert v.noise_floor == "not reached" and v.chi2_ratio > 1 + 10 * v.chi2_spread
+    js = summary(fit, "001")["verdict"]
+    assert js["noise_floor"] == "not reached" and "run `seatfit diagnose`" in js["line"]
+    assert "run `seatfit diagnose`" in fit_report(summary(fit, "001"))
+    with h5py.File(tmp_path / "s.h5", "w") as f:
+        write_tree(f.create_group("fit"), result_tree(fit, "001"))
+    with h5py.File(tmp_path / "s.h5", "r") as f:
+        assert f["fit"].attrs["noise_floor"] == "not reached"
+        back = result_from_tree(read_tree(f["fit"]))
+    assert back.verdict == v
+
+
+def test_multistart_is_the_default_optimizer():
+    from seatfit.config import FitSection
+    assert FitSection().optimizer == "multistart"
+
+
+@pytest.mark.parametrize("bad, message", [
+    ({"round_size": 6}, "must be a power of 2"),
+    ({"max_starts": 0}, "must be an integer >= 1"),
+])
+def test_multistart_options_are_checked(bad, message):
+    p = problem(noisy_frf(am(MODEL, dict(zip(NAMES, MODEL.defaults))), seed=1))
+    with pytest.raises(Exception, match=message):
+        optimizers.minimize("multistart", p, np.random.default_rng(1), **bad)
