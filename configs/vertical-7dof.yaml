@@ -60,7 +60,8 @@ fit:
   objective: nie              # eq. (25)
   objective_options: {mode: modulus}     # IMU transmissibility fitted as modulus (NOTES.md)
   weights: none
-  optimizer: hom              # GA (180 / 18 / 0.85) -> gradient (50 it, 2700 ev) -> mGA rounds
+  optimizer: multistart       # the default; the study's HOM (GA 180 / 18 / 0.85 -> gradient -> mGA
+                              # rounds) is `--optimizer hom`
   seed: 1
   per: mean                   # one fit per magnitude
 report: {formats: [md, html]}

@@ -129,6 +129,9 @@ class ModelSection:
     linearisation: str = "gaussian"
 
 
+DEFAULT_OPTIMIZER = "multistart"      # the fit strategy of every vibration config by default
+
+
 @dataclass(frozen=True)
 class FitSection:
     targets: tuple[TargetSpec, ...] = ()
@@ -136,7 +139,7 @@ class FitSection:
     objective: str = "qe_complex"
     objective_options: dict[str, Any] = field(default_factory=dict)
     weights: str = "none"
-    optimizer: str = "multistart"
+    optimizer: str = DEFAULT_OPTIMIZER
     options: dict[str, Any] = field(default_factory=dict)
     seed: int = 1
     per: str = "session"

@@ -324,9 +324,12 @@ def diagnose(config_path: str | Path, fit_id: str | None = None, store: str | Pa
     ids = [f"{first + i:03d}-{r.model}-{r.unit}" for i, r in enumerate(result.new_fits)]
     with transaction(store, study=cfg.study, config_text=cfg.text) as f:
         group = f.require_group("fits")
+        block = max(len(baseline), 1)
+        shift = block if result.refits else 0     # the refitted baseline comes first
         for i, (fid, r) in enumerate(zip(ids, result.new_fits)):
             write_tree(group.create_group(fid), result_tree(r, fid))
-            group[fid].attrs["run"] = f"diagnose-{first:03d}-{i // max(len(baseline), 1)}"
+            group[fid].attrs["run"] = (f"diagnose-{first:03d}-baseline" if i < shift else
+                                       f"diagnose-{first:03d}-{(i - shift) // block}")
         diag = f.require_group("diagnoses").create_group(f"{len(f['diagnoses']) + 1:03d}")
         diag.attrs.update({"json": json.dumps(out), "baseline_fits": json.dumps(
             [fid for fid, fit in fits.items() if any(fit is b for b in baseline)]),

@@ -82,6 +82,6 @@ def test_complex_with_polish_recovers_all_24_parameters():
     result = complex_box.minimize(prob, np.random.default_rng(1), maxiter=500, polish="gradient")
     errors = {n: x / truth[n] - 1 for n, x in zip(prob.names, result.x)}
     assert len(errors) == 24 and max(abs(e) for e in errors.values()) < 1e-3, errors
-    assert result.extra["complex_fun"] > 1.0        # Box's method alone stopped far away
-    assert result.fun < 1e-6 and "polished by the gradient method" in result.message
+    assert result.extra["unpolished_fun"] > 1.0        # Box's method alone stopped far away
+    assert result.fun < 1e-6 and "polished by least squares from its result" in result.message
 

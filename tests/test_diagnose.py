@@ -8,6 +8,7 @@ from types import SimpleNamespace
 import h5py
 import numpy as np
 import pytest
+import yaml
 from click.testing import CliRunner
 from scipy import optimize
 
@@ -181,3 +182,18 @@ def test_a_config_that_cannot_be_written_leaves_the_store_as_it_was(study):
     assert "Traceback" not in result.output
     assert store.read_bytes() == before
     assert sorted(p.name for p in path.parent.iterdir() if p.name.startswith(".")) == []
+
+
+def test_a_baseline_that_stopped_early_is_refitted_before_any_effect_is_judged(study):
+    """Nothing hidden, and a baseline whose optimiser was stopped after 30 iterations: the
+    default strategy refits it first, says so, and no effect is called significant."""
+    path = synthetic_study(study[0].parent, study)
+    config = yaml.safe_load(path.read_text())
+    config["fit"].update(optimizer="nelder-mead", options={"maxiter": 30})
+    write_config(path, config)
+    pipeline.fit(path)
+    out = pipeline.diagnose(path)
+    b = out["baseline"]
+    assert len(b["refits"]) == 3 and all(r["after"] < 0.99 * r["before"] for r in b["refits"])
+    assert "the baseline had not converged" in b["note"]
+    assert not any(s["significant"] for s in out["suggestions"])

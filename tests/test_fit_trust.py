@@ -101,3 +101,21 @@ def test_multistart_options_are_checked(bad, message):
     p = problem(noisy_frf(am(MODEL, dict(zip(NAMES, MODEL.defaults))), seed=1))
     with pytest.raises(Exception, match=message):
         optimizers.minimize("multistart", p, np.random.default_rng(1), **bad)
+
+
+@pytest.mark.parametrize("name, opts", [
+    ("nelder-mead", {"maxiter": 50}), ("ga", {"pop_size": 12, "elites": 2, "generations": 3}),
+    ("hom", {"pop_size": 12, "elites": 2, "generations": 3, "mga_generations": 2, "max_rounds": 1}),
+    ("complex", {"maxiter": 40, "max_recentre": 0}),
+])
+def test_polish_least_squares_finishes_a_seed_method_that_stopped_short(name, opts):
+    """Budgets far too small for the seed method alone: polished from its result and from
+    the start, the fit reaches the objective of the truth's basin (noise-free data from
+    near the catalog start)."""
+    truth = MODEL.defaults * np.linspace(0.9, 1.1, len(NAMES))
+    p = problem(FRF(FREQ, am(MODEL, dict(zip(NAMES, truth))), "kg", None, None, 20))
+    alone = optimizers.minimize(name, p, np.random.default_rng(2), **opts)
+    done = optimizers.minimize(name, p, np.random.default_rng(2), polish="least_squares", **opts)
+    assert alone.fun > 1e-3
+    assert done.fun < 1e-9 and done.extra["unpolished_fun"] == pytest.approx(alone.fun)
+    np.testing.assert_allclose(done.x, truth, rtol=1e-4)

@@ -24,6 +24,7 @@ from ..models.mechanism import build
 from ..models.spec import load_model
 from .residuals import Failure, find_failures
 from ..fit.metrics import SIGNIFICANT_DBIC
+from ..config import DEFAULT_OPTIMIZER
 from .search import (Candidate, Score, candidates, clipped_start,
                      config_entry, mean_values, refit, score,
                      search_objective, softening_guess, trends, variants)
@@ -40,10 +41,20 @@ class Diagnosis:
     identifiability: list[str]
     suggestions: list[Candidate]
     new_fits: list[FitResult] = field(default_factory=list)
+    refits: list[dict] = field(default_factory=list)   # units whose baseline was improved
+
+    @property
+    def baseline_note(self) -> str | None:
+        """The one line that says the stored baseline was not the best fit (or None)."""
+        if not self.refits:
+            return None
+        return (f"the baseline had not converged: the default strategy ({DEFAULT_OPTIMIZER}) "
+                f"fits {len(self.refits)} unit(s) better; diagnosed from the better baseline")
 
     def as_json(self) -> dict:
         return {
-            "baseline": {"objective": self.objective, "value": self.baseline_value},
+            "baseline": {"objective": self.objective, "value": self.baseline_value,
+                         "refits": self.refits, "note": self.baseline_note},
             "failures": [f.as_json() for f in self.failures],
             "suggestions": [{
                 "effect": c.name, "at": c.at,
@@ -143,13 +154,40 @@ class _HoldOut:
         return out
 
 
+def converged_baseline(cfg, spectra, model, baseline: list[FitResult], per: str, seed: int
+                       ) -> tuple[list[FitResult], list[dict]]:
+    """The baseline refitted with the default strategy from the config start, unit by
+    unit, where it was made otherwise: (the better of the two per unit, the units the
+    refit improved as {unit, before, after}). An optimiser that stopped early is then
+    never mistaken for a missing effect. A baseline made by the default strategy with
+    its default options is kept as it is (its refit would be the same bits)."""
+    if all(f.optimizer == DEFAULT_OPTIMIZER and not f.options for f in baseline):
+        return baseline, []
+    by_unit = {f.unit: f for f in baseline}
+    out, refits = [], []
+    for i, (unit, problem) in enumerate(plan(cfg, spectra, model, per=per)):
+        old = by_unit[unit]
+        rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(i,)))
+        new = run_fit(problem, optimizer=DEFAULT_OPTIMIZER, options={}, seed=seed, rng=rng,
+                      unit=unit, effects=old.effects)
+        if new.value < old.value * (1 - 1e-6):
+            refits.append({"unit": unit, "before": old.value, "after": new.value,
+                           "optimizer": old.optimizer})
+            out.append(new)
+        else:
+            out.append(old)
+    return out, refits
+
+
 def diagnose(cfg, spectra, baseline: list[FitResult], seed: int = 1,
              progress=None) -> Diagnosis:
-    """Diagnose a baseline fit run (all its units) and rank the missing effects."""
+    """Diagnose a baseline fit run (all its units) and rank the missing effects; the
+    baseline is first made sure of (:func:`converged_baseline`)."""
     base_fit = baseline[0]
     spec = apply_effects(load_model(base_fit.model), base_fit.effects)
     model = build(spec)
     per = baseline_per(baseline)
+    baseline, refits = converged_baseline(cfg, spectra, model, baseline, per, seed)
     by_unit = {f.unit: f for f in baseline}
     units = plan(cfg, spectra, model, per=per)
     failures = []
@@ -186,8 +224,10 @@ def diagnose(cfg, spectra, baseline: list[FitResult], seed: int = 1,
     ranked = sorted(cands, key=lambda c: c.delta_bic)
     new_fits = [replace(f, effects=(*base_fit.effects, config_entry(c)))
                 for c in ranked for f in c.fits]
+    if refits:                      # the better baseline is kept too, as the first block
+        new_fits = baseline + new_fits
     return Diagnosis(base_fit.objective, float(sum(f.value for f in baseline)), failures,
-                     stiffness_trends, _identifiability(baseline), ranked, new_fits)
+                     stiffness_trends, _identifiability(baseline), ranked, new_fits, refits)
 
 
 def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:

@@ -85,7 +85,12 @@ def comparison(summaries: list[dict]) -> str:
 def diagnosis(out: dict, notes: dict) -> str:
     """`seatfit diagnose` as text: failures, trends, identifiability, ranked suggestions."""
     b = out["baseline"]
-    lines = [f"[[Diagnosis]] baseline {b['objective']} = {_g(b['value'], 6)}", "[[Failures]]"]
+    lines = [f"[[Diagnosis]] baseline {b['objective']} = {_g(b['value'], 6)}"]
+    if b.get("note"):
+        lines.append(f"    {b['note']}:")
+        lines += [f"      {r['unit']}: {_g(r['before'], 6)} ({r['optimizer']}) -> {_g(r['after'], 6)}"
+                  for r in b["refits"]]
+    lines.append("[[Failures]]")
     if out["failures"]:
         rows = [("session", "quantity", "band (Hz)", "kind", "max sigma")]
         for f in out["failures"]:

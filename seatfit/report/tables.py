@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..cohort.stats import mean_sd_cv
+from ..fit.verdict import Verdict
 from .data import StoredFit, effect_label
 
 DIGITS = 6
@@ -68,6 +69,16 @@ def summary_table(fit: StoredFit) -> Table:
             ("bic", fmt(a.get("bic")), True), ("wall_s", fmt(a.get("wall_s")), True)]
     if a.get("message"):
         rows.append(("message", str(a["message"]), False))
+    verdict = Verdict.from_attrs(a)
+    if verdict is not None:
+        rows += [("converged", "yes" if verdict.converged else
+                  f"no (a Gauss-Newton step would gain {fmt(verdict.optimality)})", False),
+                 ("starts reaching the best", "-" if verdict.hits is None else
+                  f"{verdict.hits} of {verdict.starts}", False),
+                 ("noise floor", verdict.noise_floor if verdict.chi2_ratio is None else
+                  f"{verdict.noise_floor} (chi2/nu {fmt(verdict.chi2_ratio)}, expected 1 +/- "
+                  f"{fmt(verdict.chi2_spread)})", False),
+                 ("verdict", verdict.line, False)]
     return _table(("attribute", "value"), [(k, v) for k, v, _ in rows], (False, False))
 
 

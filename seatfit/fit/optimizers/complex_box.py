@@ -59,6 +59,7 @@ from seatfit.fit.optimizers.base import (
     positive_int,
     probability,
 )
+from seatfit.fit.optimizers import polish
 from seatfit.fit.parameters import choice_error
 
 NAME = "complex"
@@ -67,12 +68,6 @@ NAME = "complex"
 def _bounds_mode(key, v):
     if v not in ("start", "problem"):
         raise choice_error(key, v, ("start", "problem"), "bounds mode")
-    return v
-
-
-def _polish_mode(key, v):
-    if v not in ("none", "gradient"):
-        raise choice_error(key, v, ("none", "gradient"), "polish")
     return v
 
 
@@ -87,8 +82,7 @@ OPTIONS = {
     "max_recentre": Option(3, nonneg_int, "re-centring rounds (Liu & Qiu: 3)"),
     "bound_rtol": Option(1e-3, probability, "'on a bound' tolerance, fraction of the working range"),
     "trials_per_call": Option(2, positive_int, "trial points of an iteration evaluated per batched call (1: one at a time)"),
-    "polish": Option("none", _polish_mode,
-                     "none (Liu & Qiu) | gradient: finish with the gradient method from the result"),
+    "polish": polish.OPTION,
 }
 
 
@@ -190,24 +184,7 @@ def _first_acceptable(f, trials: list[np.ndarray], f_next_worst: float, per_call
 
 def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
     """Run the Complex method (with re-centring rounds), then the polish if asked for."""
-    result = _complex(ev, opts, rng)
-    return _polished(ev, result) if opts["polish"] == "gradient" else result
-
-
-def _polished(ev: Evaluator, result: OptimizeResult) -> OptimizeResult:
-    """The Complex result finished by the gradient method (its defaults) within the
-    problem's bounds: Box's method closes in slowly in many dimensions (its complex
-    shrinks below ftol far from the minimum), a local method takes the last step. Never
-    worse than the Complex result (the gradient method keeps its start if it cannot
-    improve on it)."""
-    from seatfit.fit.optimizers import gradient
-
-    g = gradient.run(ev, check_options(gradient.NAME, {}, gradient.OPTIONS), x_start=result.x)
-    message = f"{result.message}; polished by the gradient method: {result.fun:.6g} -> {g.fun:.6g}"
-    return OptimizeResult(x=g.x, fun=g.fun, nfev=ev.nfev, nit=result.nit + g.nit,
-                          trace=list(result.trace) + list(g.trace[1:]), message=message,
-                          success=result.success,
-                          extra={**result.extra, "complex_fun": result.fun, "polish": g.extra})
+    return polish.apply(ev, _complex(ev, opts, rng), opts["polish"])
 
 
 def _complex(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:

@@ -30,6 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from seatfit.errors import FitError
+from seatfit.fit.optimizers import polish
 from seatfit.fit.optimizers.base import (
     Evaluator,
     OptimizeResult,
@@ -54,6 +55,7 @@ OPTIONS = {
     "stall_generations": Option(50, positive_int, "generations over which the stall test averages"),
     "ftol": Option(1e-12, positive_float, "function tolerance of the stall test (the study: 1e-12)"),
     "include_x0": Option(False, boolean, "put problem.x0 in the initial population"),
+    "polish": polish.OPTION,
 }
 
 SIGMA_UP, SIGMA_DOWN, SIGMA_MIN, SIGMA_MAX = 1.5, 0.8, 1e-6, 0.5
@@ -71,7 +73,7 @@ def minimize(problem, rng, **options) -> OptimizeResult:
     rng = check_rng(rng)
     opts = check_ga_options(check_options(NAME, options, OPTIONS))
     ev = Evaluator(problem, NAME, need_finite=True)
-    return run(ev, opts, rng)
+    return polish.apply(ev, run(ev, opts, rng), opts["polish"])
 
 
 def _sus(fitness: np.ndarray, k: int, rng: np.random.Generator) -> np.ndarray:

@@ -44,7 +44,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from seatfit.fit.optimizers import genetic, gradient
+from seatfit.fit.optimizers import genetic, gradient, polish
 from seatfit.fit.optimizers.base import (
     Evaluator,
     OptimizeResult,
@@ -76,9 +76,10 @@ def minimize(problem, rng, **options) -> OptimizeResult:
     """Minimise ``problem`` with GA → gradient → mGA rounds (see module docstring)."""
     rng = check_rng(rng)
     opts = check_options(NAME, options, OPTIONS)
-    ga_opts = genetic.check_ga_options({k: opts[k] for k in genetic.OPTIONS if k in opts} | {"include_x0": False})
+    ga_opts = genetic.check_ga_options({k: opts[k] for k in genetic.OPTIONS if k in opts}
+                                       | {"include_x0": False, "polish": "none"})
     ev = Evaluator(problem, NAME, need_finite=True)
-    return run(ev, opts, ga_opts, rng)
+    return polish.apply(ev, run(ev, opts, ga_opts, rng), opts["polish"])
 
 
 def sensitivity_scores(ev: Evaluator, x: np.ndarray, alpha: float) -> np.ndarray:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import optimize
 
+from seatfit.fit.optimizers import polish
 from seatfit.fit.optimizers.base import (
     Evaluator,
     OptimizeResult,
@@ -33,6 +34,7 @@ OPTIONS = {
     "fatol": Option(1e-12, positive_float, "objective spread tolerance"),
     "initial_step": Option(0.05, positive_float, "initial simplex edge, scaled coordinates"),
     "adaptive": Option(False, boolean, "dimension-adaptive coefficients (Gao & Han)"),
+    "polish": polish.OPTION,
 }
 
 
@@ -50,7 +52,7 @@ def minimize(problem, rng, **options) -> OptimizeResult:
     check_rng(rng)
     opts = check_options(NAME, options, OPTIONS)
     ev = Evaluator(problem, NAME)
-    return run(ev, opts)
+    return polish.apply(ev, run(ev, opts), opts["polish"])
 
 
 def run(ev: Evaluator, opts: dict) -> OptimizeResult:
