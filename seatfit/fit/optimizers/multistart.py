@@ -144,8 +144,7 @@ class _Start:
                 fun, self.u0, jac=jac, bounds=(np.zeros(n), np.ones(n)), method="trf",
                 ftol=opts["ftol"], xtol=opts["xtol"], gtol=opts["gtol"],
                 max_nfev=opts["max_nfev"], x_scale=1.0)
-        except lockstep.Stopped:
-            self.message = "abandoned"
+        except lockstep.Stopped:            # the screen set the message
             return self
         if 2.0 * float(res.cost) <= self.ssr:
             self.ssr, self.u = 2.0 * float(res.cost), np.asarray(res.x)
@@ -153,23 +152,48 @@ class _Start:
         return self
 
 
-def _screen(runs: list[_Start], best_final: list[float], opts: dict):
+def _screen(runs: list[_Start], ends: list, best_final: list[float], opts: dict):
     """Stop the starts that are above ``abandon_ratio`` times the lowest value a start
     has finished at and have stalled: lowered by less than 1 % over their last
-    ``patience`` evaluations (a start still descending goes on, whatever its value)."""
+    ``patience`` evaluations (a start still descending goes on, whatever its value).
+    Once the starts finished so far (``ends`` of earlier rounds and this round's) meet
+    the stopping rule, and no start still running is below their best, the rest of the
+    round is stopped too: the search has its answer."""
     def screen(waiting, finished):
-        for start in finished.values():
-            if isinstance(start, _Start) and start.message != "abandoned":
+        done = [s for s in finished.values() if isinstance(s, _Start)]
+        for start in done:
+            if _converged(start.message):
                 best_final[0] = min(best_final[0], start.ssr)
+        best, _, _, met = _rule(ends + [(s.ssr, s.u, s.message) for s in done], opts)
+        if met and all(runs[i].ssr >= best * (1 - opts["hit_rtol"]) for i in waiting):
+            for i in waiting:
+                runs[i].message = "stopped: the search had its answer"
+            return set(waiting)
         limit = opts["abandon_ratio"] * best_final[0]
-        return {i for i in waiting
-                if runs[i].ssr > limit and runs[i].stalled(opts["patience"])}
+        stop = {i for i in waiting if runs[i].ssr > limit and runs[i].stalled(opts["patience"])}
+        for i in stop:
+            runs[i].message = "abandoned"
+        return stop
     return screen
+
+
+def _rule(ends: list, opts: dict) -> tuple[float, int, float, bool]:
+    """(best value, hits, unexplored share, whether the stopping rule is met) of the
+    starts' ends [(ssr, u, message)]. Starts stopped because the rule was met count
+    neither as minima nor as unresolved."""
+    ssr = np.array([e[0] for e in ends if not e[2].startswith("stopped")] or [np.inf])
+    best = float(ssr.min())
+    hits = int(np.sum(ssr <= best * (1 + opts["hit_rtol"]) + np.finfo(float).tiny))
+    left = unexplored([e[0] for e in ends if _converged(e[2])],
+                      sum(not _converged(e[2]) and not e[2].startswith("stopped") for e in ends),
+                      opts["hit_rtol"])
+    return best, hits, left, bool(np.isfinite(best) and hits >= opts["min_hits"]
+                                  and left <= opts["unexplored"])
 
 
 def _converged(message: str) -> bool:
     """Whether a start ended at a local minimum (not abandoned, failed or out of budget)."""
-    return not message.startswith(("abandoned", "failed", "The maximum"))
+    return not message.startswith(("abandoned", "failed", "The maximum", "stopped"))
 
 
 def unexplored(minima: list[float], unresolved: int, rtol: float) -> float:
@@ -220,32 +244,29 @@ def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
         starts += block
         runs = [_Start(u0) for u0 in block]
         out = lockstep.run([lambda req, run=run: run(req, h, opts) for run in runs],
-                           residuals, _screen(runs, best_final, opts))
+                           residuals, _screen(runs, ends, best_final, opts))
         for res in out:
             if isinstance(res, _Start):
                 ends.append((res.ssr, res.u, res.message))
             else:                               # a start the model cannot evaluate
                 ends.append((np.inf, np.full(n, np.nan), f"failed: {res}"))
-        ssr = np.array([e[0] for e in ends])
-        best_ssr = float(ssr.min())
-        hits = int(np.sum(ssr <= best_ssr * (1 + opts["hit_rtol"]) + np.finfo(float).tiny))
-        left = unexplored([e[0] for e in ends if _converged(e[2])],
-                          sum(not _converged(e[2]) for e in ends), opts["hit_rtol"])
-        trace.append(float(ev.f1(box.to_x(ends[int(np.argmin(ssr))][1])))
-                     if np.isfinite(best_ssr) else np.inf)
+        best_ssr, hits, left, met = _rule(ends, opts)
+        i_best = min((i for i, e in enumerate(ends) if not e[2].startswith("stopped")),
+                     key=lambda i: ends[i][0])
+        trace.append(float(ev.f1(box.to_x(ends[i_best][1]))) if np.isfinite(best_ssr) else np.inf)
         rounds.append({"starts": len(ends), "best_ssr": best_ssr, "hits": hits,
                        "unexplored": left})
-        if (hits >= opts["min_hits"] and left <= opts["unexplored"]) or used >= opts["max_starts"]:
+        if met or used >= opts["max_starts"]:
             break
     if not np.isfinite(best_ssr):
         raise FitError(f"{NAME}: the model could not be evaluated from any of {len(ends)} starts; "
                        f"{ends[0][2]}")
-    i_best = int(np.argmin([e[0] for e in ends]))
+    i_best = min((i for i, e in enumerate(ends) if not e[2].startswith("stopped")),
+                 key=lambda i: ends[i][0])
     u_best = np.clip(ends[i_best][1], 0.0, 1.0)
     x = ev.clip(box.to_x(u_best))
     fx = ev.f1(x)
     trace.append(fx)
-    met = hits >= opts["min_hits"] and left <= opts["unexplored"]
     message = (f"{hits} of {len(ends)} starts reached the best value" if met else
                f"{hits} of {len(ends)} starts reached the best value (min_hits="
                f"{opts['min_hits']}), unexplored {left:.2f} (at most {opts['unexplored']}); "
