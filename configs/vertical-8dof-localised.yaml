@@ -108,6 +108,11 @@ fit:
   # which takes ~5 s (sample s01-e1: 13.06 against 12.87). The gradient method alone from
   # Table 2 reaches the same 12.87 here in ~1 s: try `--optimizer gradient`.
   options: {bounds: start, max_recentre: 3, maxiter: 500, polish: gradient}
+  # Departure from the default (multistart): with 24 parameters and 8 quantities one
+  # multistart session takes ~50 s here (9 of 9 starts reach the same 12.87), the
+  # Complex method finished by least squares ~7 s; so neither is the default fit nor
+  # the comparison with it run. `--optimizer multistart` makes it.
+  compare_default: false
   seed: 1
   per: session
 report: {formats: [md, html]}

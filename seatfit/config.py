@@ -33,7 +33,7 @@ QUANTITY_KEYS = {
 IMPACT_KEYS = ("laws", "effects", "fit", "optimizer", "seed")
 MODEL_KEYS = ("name", "effects", "fixed", "bounds", "initial", "linearisation")
 FIT_KEYS = ("targets", "target_sets", "objective", "objective_options", "weights", "optimizer", "options",
-            "seed", "per", "models")
+            "seed", "per", "models", "compare_default")
 WEIGHTS = ("none", "random_error", "inverse_variance")
 # frequency-domain evaluation of softening springs (seatfit.models.nonlinear)
 LINEARISATIONS = ("gaussian", "envelope")
@@ -144,6 +144,9 @@ class FitSection:
     seed: int = 1
     per: str = "session"
     models: tuple[str, ...] = ()   # model selection: several models fitted to the same targets
+    # a fit by another optimizer is also made by the default, and the verdict says when
+    # the default reaches a lower objective
+    compare_default: bool = True
 
 
 @dataclass(frozen=True)
@@ -614,6 +617,8 @@ def _fit(c: _Collector, raw, estimate: EstimateSpec) -> FitSection:
     weights = c.choice("fit.weights", raw.get("weights", defaults.weights), WEIGHTS)
     per = c.choice("fit.per", raw.get("per", defaults.per), PER)
     seed = c.typed("fit.seed", raw.get("seed", defaults.seed), int)
+    compare = c.typed("fit.compare_default", raw.get("compare_default", defaults.compare_default),
+                      bool)
     if seed is not None and seed < 0:
         c.add("fit.seed", f"must be >= 0, got {seed}")
     models = raw.get("models", [])
@@ -626,7 +631,8 @@ def _fit(c: _Collector, raw, estimate: EstimateSpec) -> FitSection:
                       dict(c.mapping("fit.objective_options", raw.get("objective_options") or {})),
                       weights or "none", optimizer or defaults.optimizer,
                       dict(c.mapping("fit.options", raw.get("options") or {})),
-                      seed if seed is not None else 1, per or "session", tuple(map(str, models)))
+                      seed if seed is not None else 1, per or "session", tuple(map(str, models)),
+                      defaults.compare_default if compare is None else compare)
 
 
 def rerooted(cfg: StudyConfig, path: Path, store: Path | None = None) -> dict:

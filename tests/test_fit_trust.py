@@ -119,3 +119,20 @@ def test_polish_least_squares_finishes_a_seed_method_that_stopped_short(name, op
     assert alone.fun > 1e-3
     assert done.fun < 1e-9 and done.extra["unpolished_fun"] == pytest.approx(alone.fun)
     np.testing.assert_allclose(done.x, truth, rtol=1e-4)
+
+
+def test_a_seed_method_worse_than_the_default_is_named_in_the_verdict():
+    """The far truth of the first test: the gradient method from the catalog start stops
+    in another basin; compared with the default, its verdict says so."""
+    factors = {"m1": 0.6, "m2": 1.8, "k1": 0.15, "k2": 4.0, "c2": 5.0, "k3": 3.0}
+    truth = MODEL.defaults * np.array([factors.get(n, 1.0) for n in NAMES])
+    p = problem(noisy_frf(am(MODEL, dict(zip(NAMES, truth))), seed=11))
+    fit = run_fit(p, optimizer="gradient", options={}, seed=1, rng=np.random.default_rng(1),
+                  unit="s1", compare_default=True)
+    v = fit.verdict
+    assert v.fit_value == pytest.approx(fit.value) and v.default_value < 0.2 * fit.value
+    assert v.worse_than_default and "stopped in a worse basin" in v.line
+    assert "stopped in a worse basin" in fit_report(summary(fit, "001"))
+    alone = run_fit(p, optimizer="gradient", options={}, seed=1, rng=np.random.default_rng(1),
+                    unit="s1")
+    assert alone.verdict.default_value is None and alone.value == fit.value

@@ -136,7 +136,8 @@ def run_job(spec: JobSpec) -> FitResult | JobFailure:
                            f"(units: {', '.join(problems)})")
         rng = np.random.default_rng(np.random.SeedSequence(spec.seed, spawn_key=(spec.index,)))
         return run_fit(problems[spec.unit], optimizer=spec.optimizer, options=dict(spec.options),
-                       seed=spec.seed, rng=rng, unit=spec.unit, effects=tuple(spec.effects))
+                       seed=spec.seed, rng=rng, unit=spec.unit, effects=tuple(spec.effects),
+                       compare_default=cfg.fit.compare_default)
     except Exception as exc:                      # noqa: BLE001 - reported, not swallowed
         return JobFailure(spec.unit, _one_line(exc), spec.model, spec.index)
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..config import DEFAULT_OPTIMIZER
 from ..errors import FitError
 from ..spectral.frf import FRF, frfs_from_tree
 from . import metrics, optimizers
@@ -72,11 +73,21 @@ def information_criteria(residuals: np.ndarray, n_vary: int, fraction: float = 1
 
 
 def run_fit(problem: FitProblem, *, optimizer: str, options: dict, seed: int,
-            rng: np.random.Generator, unit: str, effects: tuple = ()) -> FitResult:
-    """Minimise the problem, then compute the parameter table, GoF and model FRFs."""
+            rng: np.random.Generator, unit: str, effects: tuple = (),
+            compare_default: bool = False) -> FitResult:
+    """Minimise the problem, then compute the parameter table, GoF and model FRFs.
+
+    ``compare_default``: a fit by another optimizer than the default is also made by the
+    default (its own stream, spawned from ``rng``), and the verdict says whether that
+    reaches a lower objective; the fit itself is kept as the optimizer made it.
+    """
     t0 = time.perf_counter()
     result = optimizers.minimize(optimizer, problem, rng, **options)
     wall = time.perf_counter() - t0
+    compared = None
+    if compare_default and optimizer != DEFAULT_OPTIMIZER:
+        default = optimizers.minimize(DEFAULT_OPTIMIZER, problem, rng.spawn(1)[0])
+        compared = (float(result.fun), float(default.fun))
     x = np.asarray(result.x, dtype=float)
     if not np.all(np.isfinite(x)):
         raise FitError(f"{problem.model.name}, {unit}: the optimiser returned non-finite "
@@ -115,7 +126,7 @@ def run_fit(problem: FitProblem, *, optimizer: str, options: dict, seed: int,
         aic=float(aic), bic=float(bic), wall_s=wall, effects=tuple(effects),
         options={k: (np.asarray(v).tolist() if isinstance(v, np.ndarray) else v)
                  for k, v in options.items()},
-        message=str(result.message), verdict=verdict(problem, x, result.extra))
+        message=str(result.message), verdict=verdict(problem, x, result.extra, compared))
 
 
 def mean_frf(frfs: list[FRF], where: str) -> FRF:

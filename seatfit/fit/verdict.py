@@ -8,6 +8,8 @@ Every fit gets a :class:`Verdict`:
   (``optimality`` is that fraction; it does not depend on the parameters' units).
 * ``hits`` / ``starts``: how many starts of a multistart search reached the best value
   (None for single-start optimisers).
+* ``default_value``: for a fit by another optimiser (a seed's method), the objective the
+  default strategy reaches on the same problem; the line says so when it is lower.
 * ``noise_floor``: the misfit in units of the measurement's random error e (Bendat &
   Piersol, stored with each FRF): ``r = (H_meas - H_model) / (e |H_meas|)``, real and
   imaginary parts (moduli only where the study's objective ignores the phase), at the
@@ -49,10 +51,20 @@ class Verdict:
     chi2_ratio: float | None           # chi² / ν
     chi2_spread: float | None          # its expected standard deviation
     n_independent: float               # N_eff: independent residuals
+    default_value: float | None = None # the default strategy's objective on the same fit
+    fit_value: float | None = None     # this fit's objective (where compared)
+
+    @property
+    def worse_than_default(self) -> bool:
+        return (self.default_value is not None and self.fit_value is not None
+                and self.default_value < self.fit_value * (1 - 1e-6))
 
     @property
     def line(self) -> str:
         """One plain line: what the verdict means for the user."""
+        if self.worse_than_default:
+            return (f"the default strategy (multistart) reaches {self.default_value:.6g}, lower "
+                    f"than this fit's {self.fit_value:.6g}: this optimiser stopped in a worse basin")
         if self.noise_floor == "reached" and self.converged:
             return "the fit reaches the noise floor"
         if self.noise_floor == "unknown":
@@ -70,16 +82,17 @@ class Verdict:
             return None
         get = lambda k: None if attrs.get(k) in (None, "null") else attrs[k]  # noqa: E731
         hits, starts = get("hits"), get("starts")
-        ratio, spread = get("chi2_ratio"), get("chi2_spread")
+        number = lambda k: None if get(k) is None else float(get(k))  # noqa: E731
         return cls(bool(attrs["converged"]), float(attrs["optimality"]),
                    None if hits is None else int(hits), None if starts is None else int(starts),
-                   str(attrs["noise_floor"]), None if ratio is None else float(ratio),
-                   None if spread is None else float(spread), float(attrs["n_independent"]))
+                   str(attrs["noise_floor"]), number("chi2_ratio"), number("chi2_spread"),
+                   float(attrs["n_independent"]), number("default_value"), number("fit_value"))
 
 
 def scaled_residuals(problem, x: np.ndarray) -> np.ndarray | None:
     """Residuals of every target in random errors of the measurement (module docstring),
-    shape (N,) for one parameter vector ``x`` or (n_sets, N) for a batch.
+    shape (N,) for one parameter vector ``x`` or (n_sets, N) for a batch. Lines whose
+    random error is zero, infinite (zero coherence) or NaN are left out.
 
     None when a target has no random error.
     """
@@ -92,10 +105,11 @@ def scaled_residuals(problem, x: np.ndarray) -> np.ndarray | None:
     parts = []
     for m, H in zip(problem.measured, responses):
         sigma = m.frf.random_error * np.abs(m.frf.H)
+        keep = np.isfinite(sigma) & (sigma > 0)      # lines without a usable random error
         if modulus:
-            parts.append((np.abs(m.frf.H) - np.abs(H)) / sigma)
+            parts.append(((np.abs(m.frf.H) - np.abs(H)) / np.where(keep, sigma, 1.0))[:, keep])
         else:
-            z = (m.frf.H - H) / sigma
+            z = ((m.frf.H - H) / np.where(keep, sigma, 1.0))[:, keep]
             parts += [z.real, z.imag]
     r = np.concatenate(parts, axis=1)
     return r[0] if X.ndim == 1 else r
@@ -177,13 +191,16 @@ def noise_floor(problem, x: np.ndarray) -> tuple[str, float | None, float | None
     return ("reached" if ratio <= 1.0 + FLOOR_SIGMAS * spread else "not reached"), ratio, spread, n_eff
 
 
-def verdict(problem, x: np.ndarray, extra: dict | None = None) -> Verdict:
+def verdict(problem, x: np.ndarray, extra: dict | None = None,
+            compared: tuple[float, float] | None = None) -> Verdict:
     """The verdict of a fit of ``problem`` ending at ``x``; ``extra`` is the optimiser's
-    (``hits`` and ``starts`` of a multistart search)."""
+    (``hits`` and ``starts`` of a multistart search); ``compared`` is (this fit's
+    objective, the default strategy's) where the fit was also made by the default."""
     extra = extra or {}
     decrease = optimality(problem, x)
     floor, ratio, spread, n_eff = noise_floor(problem, x)
     hits, starts = extra.get("hits"), extra.get("starts")
+    value, default = compared if compared is not None else (None, None)
     return Verdict(bool(decrease <= OPTIMALITY_RTOL), decrease,
                    None if hits is None else int(hits), None if starts is None else int(starts),
-                   floor, ratio, spread, n_eff)
+                   floor, ratio, spread, n_eff, default, value)
