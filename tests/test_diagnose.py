@@ -113,7 +113,7 @@ def test_json_output_has_exactly_the_documented_shape(study):
     assert result.exit_code == 0, result.output
     out = json.loads(result.output)
     assert set(out) == {"baseline", "failures", "suggestions"}
-    assert set(out["baseline"]) == {"objective", "value"}
+    assert set(out["baseline"]) == {"objective", "value", "refits", "note"}
     assert out["baseline"]["objective"] == "qe_complex"
     assert out["failures"] and out["suggestions"]
     for f in out["failures"]:

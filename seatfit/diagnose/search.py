@@ -161,6 +161,12 @@ def candidates(spec, failures: list[Failure], quantity_kinds: dict[str, str],
         if quantity_kinds.get(q) == "apparent_mass":
             add({"effect": "rigid_mass", "at": "base",
                  "mass_kg": float(np.clip(f.detail["offset"].real, -59, 59))})
+    if failures and not spec.planar:
+        # a contact to ground (hands on a wheel, a backrest) stiffens the whole response;
+        # a baseline that fits well without it shows no low-frequency signature, so it
+        # is always tried, from a stiffness that the variants scale by 0.1 and 10
+        for at in moving:
+            add({"effect": "link", "at": at, "k": 2000.0, "c": 100.0})
     if failures and spec.planar and spec.gravity is None:
         add({"effect": "gravity", "at": "model"})
     if failures:
