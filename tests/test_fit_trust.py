@@ -136,3 +136,22 @@ def test_a_seed_method_worse_than_the_default_is_named_in_the_verdict():
     alone = run_fit(p, optimizer="gradient", options={}, seed=1, rng=np.random.default_rng(1),
                     unit="s1")
     assert alone.verdict.default_value is None and alone.value == fit.value
+
+
+def test_sets_the_model_cannot_evaluate_do_not_fail_the_search():
+    """A residual function that raises ModelError wherever x0 < 0.3 (as a model does for a
+    coordinate with no mass, stiffness or damping): those sets count as infinitely bad,
+    the starts there fail alone, and the minimum at (0.5, 2) is found."""
+    from seatfit.errors import ModelError
+    from seatfit.fit.optimizers import ArrayProblem
+
+    def residuals(X):
+        if np.any(X[:, 0] < 0.3):
+            raise ModelError("no mass")
+        return np.column_stack([X[:, 0] - 0.5, X[:, 1] - 2.0, 0.1 * X[:, 0] * X[:, 1] - 0.1])
+
+    p = ArrayProblem(("a", "b"), [0.0, 0.0], [1.0, 10.0], [0.8, 5.0],
+                     lambda X: np.sum(residuals(X) ** 2, axis=1), residuals)
+    res = optimizers.minimize("multistart", p, np.random.default_rng(4))
+    np.testing.assert_allclose(res.x, [0.5, 2.0], atol=1e-6)
+    assert res.extra["hits"] >= 3

@@ -38,7 +38,7 @@ import numpy as np
 from scipy import optimize
 from scipy.stats import qmc
 
-from seatfit.errors import FitError
+from seatfit.errors import FitError, ModelError
 from seatfit.fit.optimizers import lockstep
 from seatfit.fit.optimizers.base import (
     Evaluator,
@@ -123,7 +123,9 @@ class _Start:
             R = request(np.vstack([u, u + np.diag(step)]))
             r = R[0]
             cache["u"], cache["r"] = u.copy(), r
-            cache["J"] = ((R[1:] - r) / step[:, None]).T
+            with np.errstate(invalid="ignore"):
+                J = ((R[1:] - r) / step[:, None]).T
+            cache["J"] = np.where(np.isfinite(J), J, 0.0)    # a step into an unevaluable set
             ssr = float(r @ r)
             self.evaluations += 1
             if ssr < self.ssr:
@@ -152,7 +154,7 @@ class _Start:
         return self
 
 
-def _screen(runs: list[_Start], ends: list, best_final: list[float], opts: dict):
+def _screen(runs: list[_Start], ends: list, best_final: list[float], opts: dict, atol: float):
     """Stop the starts that are above ``abandon_ratio`` times the lowest value a start
     has finished at and have stalled: lowered by less than 1 % over their last
     ``patience`` evaluations (a start still descending goes on, whatever its value).
@@ -164,7 +166,7 @@ def _screen(runs: list[_Start], ends: list, best_final: list[float], opts: dict)
         for start in done:
             if _converged(start.message):
                 best_final[0] = min(best_final[0], start.ssr)
-        best, _, _, met = _rule(ends + [(s.ssr, s.u, s.message) for s in done], opts)
+        best, _, _, met = _rule(ends + [(s.ssr, s.u, s.message) for s in done], opts, atol)
         if met and all(runs[i].ssr >= best * (1 - opts["hit_rtol"]) for i in waiting):
             for i in waiting:
                 runs[i].message = "stopped: the search had its answer"
@@ -177,16 +179,16 @@ def _screen(runs: list[_Start], ends: list, best_final: list[float], opts: dict)
     return screen
 
 
-def _rule(ends: list, opts: dict) -> tuple[float, int, float, bool]:
+def _rule(ends: list, opts: dict, atol: float) -> tuple[float, int, float, bool]:
     """(best value, hits, unexplored share, whether the stopping rule is met) of the
     starts' ends [(ssr, u, message)]. Starts stopped because the rule was met count
     neither as minima nor as unresolved."""
     ssr = np.array([e[0] for e in ends if not e[2].startswith("stopped")] or [np.inf])
     best = float(ssr.min())
-    hits = int(np.sum(ssr <= best * (1 + opts["hit_rtol"]) + np.finfo(float).tiny))
+    hits = int(np.sum(ssr <= best * (1 + opts["hit_rtol"]) + atol))
     left = unexplored([e[0] for e in ends if _converged(e[2])],
                       sum(not _converged(e[2]) and not e[2].startswith("stopped") for e in ends),
-                      opts["hit_rtol"])
+                      opts["hit_rtol"], atol)
     return best, hits, left, bool(np.isfinite(best) and hits >= opts["min_hits"]
                                   and left <= opts["unexplored"])
 
@@ -196,11 +198,11 @@ def _converged(message: str) -> bool:
     return not message.startswith(("abandoned", "failed", "The maximum", "stopped"))
 
 
-def unexplored(minima: list[float], unresolved: int, rtol: float) -> float:
+def unexplored(minima: list[float], unresolved: int, rtol: float, atol: float = 0.0) -> float:
     """Boender & Rinnooy Kan's (1987) Bayesian estimate of the share of the box not yet
     seen to drain to any minimum found: ``w (w + 1) / (n (n - 1))`` for ``n`` starts
     that found ``w`` distinct minima. ``minima`` are the values of the starts that
-    converged (values within ``rtol`` are one minimum); the ``unresolved`` starts
+    converged (values within ``rtol`` relative or ``atol`` are one minimum); the ``unresolved`` starts
     (abandoned far above the best, or out of budget) count as samples of one more,
     worse, minimum. Many starts agreeing on few minima make it small; every new
     minimum raises it."""
@@ -210,7 +212,7 @@ def unexplored(minima: list[float], unresolved: int, rtol: float) -> float:
         return 1.0
     w = int(unresolved > 0)
     if values.size:
-        w += 1 + int(np.sum(values[1:] > values[:-1] * (1 + rtol) + np.finfo(float).tiny))
+        w += 1 + int(np.sum(values[1:] > values[:-1] * (1 + rtol) + atol))
     return float(min(1.0, w * (w + 1) / (n * (n - 1))))
 
 
@@ -222,7 +224,25 @@ def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
     h = opts["diff_step"]
 
     def residuals(U):
-        return ev.r(box.to_x(np.clip(U, 0.0, 1.0)))
+        """Residuals of a batch; a set the model cannot evaluate (ModelError: a coordinate
+        left with no mass, stiffness or damping) gets inf instead of failing the batch."""
+        X = box.to_x(np.clip(U, 0.0, 1.0))
+        try:
+            return ev.r(X)
+        except ModelError:
+            if len(X) == 1:
+                return np.full((1, n_residuals), np.inf)
+            return np.vstack([residuals(u[None, :]) for u in U])
+
+    try:
+        r0 = ev.r(ev.x0[None, :])[0]
+    except ModelError as e:
+        raise FitError(f"{NAME}: the model cannot be evaluated at the start: {e}") from None
+    n_residuals = r0.size
+    # a best value of (nearly) 0, noise-free data: ends within 1e-12 of the start's sum of
+    # squares count as reaching it too
+    start_ssr = float(r0 @ r0)
+    atol = 1e-12 * start_ssr if np.isfinite(start_ssr) else 0.0
 
     starts: list[np.ndarray] = []
     ends: list[tuple[float, np.ndarray, str]] = []     # (ssr, u, message) per start
@@ -244,13 +264,13 @@ def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
         starts += block
         runs = [_Start(u0) for u0 in block]
         out = lockstep.run([lambda req, run=run: run(req, h, opts) for run in runs],
-                           residuals, _screen(runs, ends, best_final, opts))
+                           residuals, _screen(runs, ends, best_final, opts, atol))
         for res in out:
             if isinstance(res, _Start):
                 ends.append((res.ssr, res.u, res.message))
             else:                               # a start the model cannot evaluate
                 ends.append((np.inf, np.full(n, np.nan), f"failed: {res}"))
-        best_ssr, hits, left, met = _rule(ends, opts)
+        best_ssr, hits, left, met = _rule(ends, opts, atol)
         i_best = min((i for i, e in enumerate(ends) if not e[2].startswith("stopped")),
                      key=lambda i: ends[i][0])
         trace.append(float(ev.f1(box.to_x(ends[i_best][1]))) if np.isfinite(best_ssr) else np.inf)
