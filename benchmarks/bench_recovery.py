@@ -17,6 +17,11 @@ Optimisers, on the same problem objects, one after the other, in this process:
   from the catalog start, then uniform random starts in the linear box, one at a time,
   until MIN_HITS starts reach the best value within HIT_RTOL or MAX_STARTS have run.
 
+For the two scipy baselines a parameter set the model cannot evaluate (FitProblem raises
+a ModelError for a singular dynamic stiffness, e.g. a mass and its springs at 0) counts
+as an infinite objective, as seatfit's own optimisers count a NaN; an exception from
+a seatfit optimiser is reported as a crash.
+
 Every optimiser gets a generator from the problem's own stream (a child of
 SeedSequence(--seed) per model and problem; the same for each optimiser). Printed per
 model and optimiser: successes, median wall time per problem, the expected run time to
@@ -38,9 +43,10 @@ models are linear: a second or third magnitude would be another session of the s
 with its own noise, and only one session is fitted, so one is made.
 
 Run:
-  python benchmarks/bench_recovery.py --quick        # smoke: 10 problems (3 heavy), multistart, plain
-  python benchmarks/bench_recovery.py                # 7 models x 100 problems, 4 optimisers (hours)
-  python benchmarks/bench_recovery.py --models lateral-3dof-B --problems 20 --optimizers multistart,plain,hom
+  python benchmarks/bench_recovery.py --quick     # 10 problems a model, multistart and plain (~1 h)
+  python benchmarks/bench_recovery.py             # 7 models x 100 problems, 4 optimisers (hours)
+  python benchmarks/bench_recovery.py --models lateral-3dof-B --problems 20 \
+      --optimizers multistart,plain,hom
   python benchmarks/bench_recovery.py --models vertical-7dof,vertical-8dof-localised   # 30 each
 """
 
@@ -59,6 +65,7 @@ from scipy import optimize
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from recovery_problems import RecoveryProblem, draw                   # noqa: E402
+from seatfit.errors import ModelError                                # noqa: E402
 from seatfit.fit import optimizers, verdict                          # noqa: E402
 
 MODELS = ("lateral-3dof-A", "lateral-3dof-B", "lateral-3dof-C", "lateral-3dof-D",
@@ -79,15 +86,35 @@ MAX_STARTS = 65         # the catalog start + 64, as multistart
 def registered(name):
     def minimize(rp: RecoveryProblem, rng):
         result = optimizers.minimize(name, rp.problem, rng)
-        return result.x, result.extra
+        return result.x, {**result.extra, "rule_met": result.success}
     return minimize
+
+
+def objective_or_inf(p, X: np.ndarray) -> np.ndarray:
+    """``p.objective(X)``, inf for a set the model cannot evaluate (one such set makes
+    the batched call raise a ModelError: the sets are then evaluated one by one)."""
+    try:
+        return p.objective(X)
+    except ModelError:
+        if len(X) == 1:
+            return np.array([np.inf])
+        return np.concatenate([objective_or_inf(p, x[None, :]) for x in X])
+
+
+def residuals_or_inf(p, x: np.ndarray, size: int) -> np.ndarray:
+    """``p.residuals`` of one set, inf where the model cannot evaluate it (least_squares
+    then shortens its step, or, at the start, raises a ValueError)."""
+    try:
+        return p.residuals(x[None, :])[0]
+    except ModelError:
+        return np.full(size, np.inf)
 
 
 def de(rp: RecoveryProblem, rng):
     p = rp.problem
     result = optimize.differential_evolution(
-        lambda X: p.objective(X.T), list(zip(p.lower, p.upper)), rng=rng, polish=True,
-        vectorized=True, updating="deferred")
+        lambda X: objective_or_inf(p, X.T), list(zip(p.lower, p.upper)), rng=rng,
+        polish=True, vectorized=True, updating="deferred")
     return result.x, {"nfev": result.nfev}
 
 
@@ -97,10 +124,10 @@ def hits(values: list[float]) -> int:
     return sum(v <= best * (1 + HIT_RTOL) for v in values) if np.isfinite(best) else 0
 
 
-def least_squares(p, x0) -> tuple[float, np.ndarray]:
+def least_squares(p, x0, size: int) -> tuple[float, np.ndarray]:
     """(sum of squares, x) of one trf run from x0; (inf, x0) if the start cannot be evaluated."""
     try:
-        res = optimize.least_squares(lambda x: p.residuals(x[None, :])[0], x0,
+        res = optimize.least_squares(lambda x: residuals_or_inf(p, x, size), x0,
                                      bounds=(p.lower, p.upper), method="trf")
     except ValueError:                     # residuals not finite at the start
         return np.inf, x0
@@ -110,9 +137,10 @@ def least_squares(p, x0) -> tuple[float, np.ndarray]:
 def plain(rp: RecoveryProblem, rng):
     p = rp.problem
     starts = chain([p.x0], (rng.uniform(p.lower, p.upper) for _ in repeat(None)))
+    size = p.residuals(p.x0[None, :]).shape[1]
     ends = []
     for x0 in starts:
-        ends.append(least_squares(p, x0))
+        ends.append(least_squares(p, x0, size))
         ssr = [e[0] for e in ends]
         if hits(ssr) >= MIN_HITS or len(ends) >= MAX_STARTS:
             break
@@ -177,14 +205,16 @@ def count(n: int, of: int) -> str:
 
 
 def reference_evidence(outs: list[Outcome]) -> str:
-    """How often multistart's hit rule was met and its optimality test passed."""
+    """How often multistart's hit rule and its whole stopping rule were met, and its
+    best point passed the optimality test."""
     n = len(outs)
     met = sum(o.extra.get("hits", 0) >= MIN_HITS for o in outs)
+    rule = sum(bool(o.extra.get("rule_met")) for o in outs)
     converged = count(sum(bool(o.extra.get("converged")) for o in outs), n)
     source = ("seatfit.fit.verdict.optimality" if any("converged_by" in o.extra for o in outs)
               else "extra['converged']")
-    return (f"hits >= {MIN_HITS} (extra['hits']) in {count(met, n)}, converged ({source}) "
-            f"in {converged}")
+    return (f"hits >= {MIN_HITS} (extra['hits']) in {count(met, n)}, stopping rule met "
+            f"(result.success) in {count(rule, n)}, converged ({source}) in {converged}")
 
 
 def print_model(model: str, problems: list[RecoveryProblem], by_opt: dict[str, list[Outcome]]):
@@ -194,7 +224,8 @@ def print_model(model: str, problems: list[RecoveryProblem], by_opt: dict[str, l
     print(f"\n{model}: {n} problems, {len(problems[0].truth)} free parameters, band 0.25 Hz to "
           f"{min(f_hi):.1f}-{max(f_hi):.1f} Hz, noise {min(noise):.2f}-{max(noise):.2f} %, "
           f"{sum(rp.rejected for rp in problems)} truths drawn again (not finite / undamped)")
-    print(f"  {'optimizer':<12}{'success':>16}{'median s':>11}{'ERT s':>10}{'ERT / ' + REFERENCE:>20}")
+    print(f"  {'optimizer':<12}{'success':>16}{'median s':>11}{'ERT s':>10}"
+          f"{'ERT / ' + REFERENCE:>20}")
     for name, outs in by_opt.items():
         print(f"  {name:<12}{count(sum(o.success for o in outs), n):>16}"
               f"{np.median([o.wall for o in outs]):>11.3f}{ert(outs):>10.3f}"
