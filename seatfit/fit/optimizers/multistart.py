@@ -198,6 +198,11 @@ def _converged(message: str) -> bool:
     return not message.startswith(("abandoned", "failed", "The maximum", "stopped"))
 
 
+def _best(ends: list) -> np.ndarray:
+    """The end point of lowest value (starts stopped by the rule are not ends)."""
+    return min((e for e in ends if not e[2].startswith("stopped")), key=lambda e: e[0])[1]
+
+
 def unexplored(minima: list[float], unresolved: int, rtol: float, atol: float = 0.0) -> float:
     """Boender & Rinnooy Kan's (1987) Bayesian estimate of the share of the box not yet
     seen to drain to any minimum found: ``w (w + 1) / (n (n - 1))`` for ``n`` starts
@@ -271,9 +276,7 @@ def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
             else:                               # a start the model cannot evaluate
                 ends.append((np.inf, np.full(n, np.nan), f"failed: {res}"))
         best_ssr, hits, left, met = _rule(ends, opts, atol)
-        i_best = min((i for i, e in enumerate(ends) if not e[2].startswith("stopped")),
-                     key=lambda i: ends[i][0])
-        trace.append(float(ev.f1(box.to_x(ends[i_best][1]))) if np.isfinite(best_ssr) else np.inf)
+        trace.append(float(ev.f1(box.to_x(_best(ends)))) if np.isfinite(best_ssr) else np.inf)
         rounds.append({"starts": len(ends), "best_ssr": best_ssr, "hits": hits,
                        "unexplored": left})
         if met or used >= opts["max_starts"]:
@@ -281,9 +284,7 @@ def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
     if not np.isfinite(best_ssr):
         raise FitError(f"{NAME}: the model could not be evaluated from any of {len(ends)} starts; "
                        f"{ends[0][2]}")
-    i_best = min((i for i, e in enumerate(ends) if not e[2].startswith("stopped")),
-                 key=lambda i: ends[i][0])
-    u_best = np.clip(ends[i_best][1], 0.0, 1.0)
+    u_best = np.clip(_best(ends), 0.0, 1.0)
     x = ev.clip(box.to_x(u_best))
     fx = ev.f1(x)
     trace.append(fx)
