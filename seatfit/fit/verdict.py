@@ -33,6 +33,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from . import objectives
+from .optimizers.base import fd_jacobian
 from .optimizers.coordinates import BoxCoordinates
 
 OPTIMALITY_RTOL = 1e-6     # converged: a Gauss-Newton step would gain less than this
@@ -145,9 +146,9 @@ def optimality(problem, x: np.ndarray, rel_step: float = 1e-7) -> float:
     def to_x(U):
         return np.where(finite, box.to_x(np.where(finite, U, 0.5)), U * scale)
 
-    h = np.where(finite & (u + rel_step > 1.0), -rel_step, rel_step)
-    R = np.asarray(problem.residuals(to_x(np.vstack([u, u + np.diag(h)]))), dtype=float)
-    r, J = R[0], ((R[1:] - R[0]) / h[:, None]).T
+    r, J = fd_jacobian(lambda U: np.asarray(problem.residuals(to_x(U)), dtype=float), u,
+                       np.where(finite, 0.0, -np.inf), np.where(finite, 1.0, np.inf),
+                       abs_step=rel_step)
     ssr = float(r @ r)
     if not np.isfinite(ssr) or ssr == 0:
         return 0.0 if ssr == 0 else math.inf
