@@ -1,9 +1,9 @@
 """Recovery study of the fit optimisers: success rate and expected run time to success.
 
 For each model, N random problems (recovery_problems.py): a random truth (every varying
-parameter at u uniform in [0.25, 0.75] of BoxCoordinates over the catalog bounds; draws
-whose FRF is not finite or whose lowest mode is not damped are drawn again, and
-counted), a random band 0.25 Hz .. 10-30 Hz, a random noise level 0.5-2 %. The fit
+parameter log-uniform in the inner half of its catalog bounds, a [0, hi] bound taken as
+the two decades below hi; draws whose FRF is not finite or whose lowest mode is not
+damped are drawn again, and counted), a random band 0.25 Hz .. 10-30 Hz, a random noise level 0.5-2 %. The fit
 starts from the catalog start, not the truth. A fit succeeds when its objective is at
 most SUCCESS_RATIO x the objective at the truth.
 
@@ -15,7 +15,9 @@ Optimisers, on the same problem objects, one after the other, in this process:
   batched objective);
 * ``plain``: a hand-written multistart: least_squares (trf, bounds, 2-point Jacobian)
   from the catalog start, then uniform random starts in the linear box, one at a time,
-  until MIN_HITS starts reach the best value within HIT_RTOL or MAX_STARTS have run.
+  stopping at multistart's rule (MIN_HITS starts within HIT_RTOL of the best value and
+  the unexplored share, multistart.unexplored, at most UNEXPLORED) or when MAX_STARTS
+  have run.
 
 For the two scipy baselines a parameter set the model cannot evaluate (FitProblem raises
 a ModelError for a singular dynamic stiffness, e.g. a mass and its springs at 0) counts
@@ -67,6 +69,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from recovery_problems import RecoveryProblem, draw                   # noqa: E402
 from seatfit.errors import ModelError                                # noqa: E402
 from seatfit.fit import optimizers, verdict                          # noqa: E402
+from seatfit.fit.optimizers import multistart                        # noqa: E402
 
 MODELS = ("lateral-3dof-A", "lateral-3dof-B", "lateral-3dof-C", "lateral-3dof-D",
           "foreaft-A", "foreaft-B", "foreaft-C")
@@ -77,9 +80,12 @@ OPTIMIZERS = ("multistart", "hom", "de", "plain")
 QUICK_OPTIMIZERS = ("multistart", "plain")
 REFERENCE = "multistart"
 SUCCESS_RATIO = 1.02
-MIN_HITS = 3            # plain multistart: multistart's hit rule
-HIT_RTOL = 1e-6
-MAX_STARTS = 65         # the catalog start + 64, as multistart
+# plain multistart: multistart's stopping rule with its default options
+MIN_HITS = multistart.OPTIONS["min_hits"].default
+HIT_RTOL = multistart.OPTIONS["hit_rtol"].default
+DISTINCT_RTOL = multistart.OPTIONS["distinct_rtol"].default
+UNEXPLORED = multistart.OPTIONS["unexplored"].default
+MAX_STARTS = 1 + multistart.OPTIONS["max_starts"].default     # the catalog start + 64
 
 
 # -- the optimisers: (problem, rng) -> (x, extra) -----------------------------------------
@@ -124,14 +130,23 @@ def hits(values: list[float]) -> int:
     return sum(v <= best * (1 + HIT_RTOL) for v in values) if np.isfinite(best) else 0
 
 
-def least_squares(p, x0, size: int) -> tuple[float, np.ndarray]:
-    """(sum of squares, x) of one trf run from x0; (inf, x0) if the start cannot be evaluated."""
+def least_squares(p, x0, size: int) -> tuple[float, np.ndarray, bool]:
+    """(sum of squares, x, converged) of one trf run from x0; (inf, x0, False) if the
+    start cannot be evaluated."""
     try:
         res = optimize.least_squares(lambda x: residuals_or_inf(p, x, size), x0,
                                      bounds=(p.lower, p.upper), method="trf")
     except ValueError:                     # residuals not finite at the start
-        return np.inf, x0
-    return 2 * float(res.cost), res.x
+        return np.inf, x0, False
+    return 2 * float(res.cost), res.x, res.status > 0
+
+
+def rule_met(ends) -> bool:
+    """multistart's stopping rule on the ends (ssr, x, converged) so far."""
+    ssr = [e[0] for e in ends]
+    left = multistart.unexplored([e[0] for e in ends if e[2]], sum(not e[2] for e in ends),
+                                 DISTINCT_RTOL)
+    return hits(ssr) >= MIN_HITS and left <= UNEXPLORED
 
 
 def plain(rp: RecoveryProblem, rng):
@@ -141,10 +156,10 @@ def plain(rp: RecoveryProblem, rng):
     ends = []
     for x0 in starts:
         ends.append(least_squares(p, x0, size))
-        ssr = [e[0] for e in ends]
-        if hits(ssr) >= MIN_HITS or len(ends) >= MAX_STARTS:
+        if rule_met(ends) or len(ends) >= MAX_STARTS:
             break
-    return min(ends, key=lambda e: e[0])[1], {"starts": len(ends), "hits": hits(ssr)}
+    return (min(ends, key=lambda e: e[0])[1],
+            {"starts": len(ends), "hits": hits([e[0] for e in ends])})
 
 
 def optimizer(name: str):
@@ -264,6 +279,8 @@ def arguments(argv=None):
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--optimizers", default=",".join(OPTIMIZERS),
                     help="multistart, hom, de, plain or any registered optimizer")
+    ap.add_argument("--out", help="also write every outcome (model, optimizer, problem, "
+                    "f_fit/f_truth, wall s, starts, hits, rule met) to this JSON file")
     ap.add_argument("--quick", action="store_true", help="smoke run: 10 problems a model "
                     "(3 heavy), multistart and plain (unless --problems / --optimizers)")
     args = ap.parse_args(argv)
@@ -300,7 +317,22 @@ def main(argv=None):
         print(file=sys.stderr)
         print_model(model, problems, by_opt)
         results[model] = by_opt
+        if args.out:
+            write_outcomes(args.out, results)
     print_summary(results, args.optimizers)
+
+
+def write_outcomes(path: str, results: dict[str, dict[str, list[Outcome]]]):
+    """Every outcome as JSON (rewritten after each model, so a long run leaves a record)."""
+    import json
+    keep = ("starts", "hits", "rule_met", "converged", "unexplored", "nfev")
+    rows = [{"model": model, "optimizer": name, "problem": o.index,
+             "ratio": None if np.isnan(o.ratio) else o.ratio, "wall_s": o.wall,
+             "success": o.success, "error": o.error,
+             **{k: (v.item() if hasattr(v, "item") else v)
+                for k, v in o.extra.items() if k in keep}}
+            for model, by_opt in results.items() for name, outs in by_opt.items() for o in outs]
+    Path(path).write_text(json.dumps(rows, indent=1))
 
 
 if __name__ == "__main__":

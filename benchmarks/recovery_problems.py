@@ -2,13 +2,14 @@
 
 One problem of a model, drawn from its own ``numpy.random.SeedSequence``:
 
-* truth: every varying parameter at ``u`` uniform in [0.25, 0.75] of
-  ``BoxCoordinates(lower, upper)`` over the catalog bounds (log-uniform in the inner half
-  of the box for positive parameters spanning decades, linear otherwise); a draw whose
-  FRF is not finite over the band or whose lowest mode is not damped is drawn again
-  (counted in ``rejected``). For a parameter bounded by [0, hi] (every lateral and
-  fore-aft one) the inner half is hi x 0.001..0.1: lateral-3dof-B's m1 (0-100 kg) is
-  drawn in 0.1-10 kg, its catalog start 48.3 kg sits at u = 0.92;
+* truth: every varying parameter log-uniform in the inner half of its catalog bounds
+  (:func:`truth_range`): [lo, hi] with lo > 0 in log coordinates, lo^0.75 hi^0.25 ..
+  lo^0.25 hi^0.75; a parameter bounded by [0, hi] (every lateral and fore-aft one) is
+  taken to span the two decades below its bound, [hi/100, hi], so its inner half is
+  hi x 0.032..0.32 (lateral-3dof-B: m1 3.2-32 kg, k1 3.2-32 kN/m, c2 63-630 N s/m,
+  around the catalog's 48 kg, 25 kN/m, 58 N s/m); a parameter spanning less than a
+  decade is uniform in its linear inner half. A draw whose FRF is not finite over the
+  band or whose lowest mode is not damped is drawn again (counted in ``rejected``);
 * band 0.25 Hz .. f_hi, f_hi uniform in 10..30 Hz, on the Welch grid (df = 0.125 Hz);
 * data: the model FRF at the truth plus complex circular Gaussian noise of relative
   standard deviation ``noise`` (uniform in 0.5..2 %), ``random_error = noise`` and the
@@ -26,7 +27,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from seatfit.fit.optimizers.coordinates import BoxCoordinates
 from seatfit.fit.problem import FitProblem, Measured, parameter_set
 from seatfit.models.mechanism import build
 from seatfit.spectral.frf import FRF
@@ -35,7 +35,7 @@ DF_HZ = 0.125
 F_LO_HZ = 0.25
 F_HI_HZ = (10.0, 30.0)
 NOISE = (0.005, 0.02)
-U_BOX = (0.25, 0.75)
+ZERO_LOWER_DECADES = 2.0   # a [0, hi] parameter's truth: the two decades below hi
 N_AVG = 15                  # 65 s records, 8 s Hann segments, 50 % overlap
 MAX_DRAWS = 1000
 
@@ -95,11 +95,34 @@ def noisy_frf(H: np.ndarray, freq: np.ndarray, noise: float, units: str,
                np.full(H.size, noise), N_AVG)
 
 
+def truth_range(lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(lo, hi, log) of the truth draw per parameter: the inner half of the bounds, in log
+    coordinates (``log`` True) for a positive range spanning a decade or more and for a
+    [0, hi] range (taken as [hi / 10**ZERO_LOWER_DECADES, hi]), linear otherwise."""
+    lower, upper = np.asarray(lower, float), np.asarray(upper, float)
+    a = np.where(lower > 0, lower, upper * 10.0 ** -ZERO_LOWER_DECADES)
+    log = (lower >= 0) & (upper >= 10 * a)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        la, lb = np.log(np.where(log, a, 1.0)), np.log(np.where(log, upper, 1.0))
+    lo = np.where(log, np.exp(0.75 * la + 0.25 * lb), 0.75 * lower + 0.25 * upper)
+    hi = np.where(log, np.exp(0.25 * la + 0.75 * lb), 0.25 * lower + 0.75 * upper)
+    return lo, hi, log
+
+
+def draw_truth(lo: np.ndarray, hi: np.ndarray, log: np.ndarray,
+               rng: np.random.Generator) -> np.ndarray:
+    """One truth: log-uniform in [lo, hi] where ``log``, uniform elsewhere."""
+    t = rng.uniform(size=lo.size)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        geometric = lo * (hi / np.where(log, lo, 1.0)) ** t
+    return np.where(log, geometric, lo + (hi - lo) * t)
+
+
 def draw(name: str, seed: int, index: int) -> RecoveryProblem:
     """Problem ``index`` of model ``name`` (module docstring)."""
     model = build(name)
     params = parameter_set(model)
-    box = BoxCoordinates(params.lower, params.upper)
+    lo, hi, log = truth_range(params.lower, params.upper)
     outputs, objective = fitted_outputs(model)
     data_seed, optimizer_seed = problem_seed(seed, name, index).spawn(2)
     rng = np.random.default_rng(data_seed)
@@ -107,7 +130,7 @@ def draw(name: str, seed: int, index: int) -> RecoveryProblem:
     noise = rng.uniform(*NOISE)
     freq = np.arange(round(F_LO_HZ / DF_HZ), int(f_hi / DF_HZ) + 1) * DF_HZ
     for rejected in range(MAX_DRAWS):
-        truth = box.to_x(rng.uniform(*U_BOX, size=len(params.names)))
+        truth = draw_truth(lo, hi, log, rng)
         full = params.full(truth)
         if physical(model, full, freq, outputs):
             break

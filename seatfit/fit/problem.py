@@ -182,7 +182,8 @@ class FitProblem:
         are bad fails its own fit, as before, not the planning of every fit."""
         total = objectives.Total(self.objective_name, self.targets, **self.objective_options)
         evaluators = [self.model.evaluator(freq, sorted({self.measured[i].output
-                                                         for i, _ in members}))
+                                                         for i, _ in members}),
+                                           singular="nan")
                       for freq, members in self._groups]
         return total, evaluators
 

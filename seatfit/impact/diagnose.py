@@ -24,8 +24,9 @@ must buy its fall in error. The best candidate by BIC becomes the next rung if i
 the mean Err_RMSE and its ΔBIC < :data:`SIGNIFICANT_DBIC`; the search stops when none
 does or no candidate is left.
 
-Fits: all participants × start values of a candidate at once, by a Levenberg–Marquardt
-iteration vectorised over them (:func:`fit_batch`: one batched simulation per
+Fits: all participants × start values of a candidate at once, by the Levenberg–Marquardt
+iteration vectorised over them that the multistart fit uses
+(:mod:`seatfit.fit.optimizers.batched_lm`; :func:`fit_batch`: one batched simulation per
 iteration, trial points with their Jacobian, in the unit box of the bounds);
 several starts for each new parameter (exponent, damping, second-phase depth and
 stiffness), each participant's best kept. Searched at :data:`SEARCH_SUBSTEPS` RK4 steps
@@ -49,6 +50,7 @@ import yaml
 from seatfit.config import StudyConfig, load_config, rerooted
 from seatfit.errors import DataError, FitError, ModelError
 from seatfit.fit.metrics import SIGNIFICANT_DBIC
+from seatfit.fit.optimizers import batched_lm
 from seatfit.fit.optimizers.base import Scaler
 from seatfit.impact.fit import rmse_scale, simulate_reference
 from seatfit.impact.metrics import METRICS, impact_errors
@@ -202,63 +204,21 @@ def _candidates(current: str, seen: set) -> list[tuple[str, ContactLaw, str]]:
 
 
 # -- the batched fit -------------------------------------------------------------------
-def _lm(resid: Callable, u0: np.ndarray, owner: np.ndarray, maxiter: int = MAXITER, ftol: float = FTOL,
-        h: float = DIFF_STEP) -> tuple[np.ndarray, np.ndarray]:
-    """Levenberg–Marquardt (Marquardt's diagonal scaling) in the unit box, vectorised over units.
+def _prune(owner: np.ndarray):
+    """The screen of :func:`batched_lm.solve` over all participants' starts: once the
+    starts have run :data:`PRUNE_AFTER` iterations, a start whose sum of squares exceeds
+    :data:`PRUNE_RATIO` times its participant's best stops (its starts compete)."""
+    done = [False]
 
-    ``resid(U, units)`` gives the residuals (len(units), m) of parameter rows ``U`` of
-    those units; ``owner`` (S,) the participant of each unit (its starts compete). Each
-    iteration is ONE call: the trial points and their forward-difference neighbours, so
-    an accepted step comes with its Jacobian. A parameter at a bound whose gradient
-    points out is held for the step. After :data:`PRUNE_AFTER` iterations a start far
-    behind its participant's best stops. Returns the final ``u`` (S, p) and SSR (S,).
-    """
-    S, p = u0.shape
-    eye = np.eye(p)
-
-    def with_jacobian(U, units):
-        step = np.where(U + h <= 1.0, h, -h)
-        pts = np.concatenate([U[:, None, :], U[:, None, :] + eye[None] * step[:, None, :]], axis=1)
-        R = resid(pts.reshape(-1, p), np.repeat(units, p + 1)).reshape(len(units), p + 1, -1)
-        r0 = R[:, 0]
-        J = ((R[:, 1:] - r0[:, None, :]) / step[:, :, None]).transpose(0, 2, 1)
-        c = np.einsum("ij,ij->i", r0, r0)
-        c[~np.isfinite(c)] = np.inf
-        return r0, J, c
-
-    u = u0.copy()
-    r, J, cost = with_jacobian(u, np.arange(S))
-    lam = np.full(S, 1e-2)
-    active = np.isfinite(cost)
-    for it in range(maxiter):
-        if it == PRUNE_AFTER:
-            best = np.full(owner.max() + 1, np.inf)
-            np.minimum.at(best, owner, cost)
-            active &= cost <= PRUNE_RATIO * best[owner]
-        idx = np.flatnonzero(active)
-        if idx.size == 0:
-            break
-        Ja, ua = J[idx], u[idx]
-        g = np.einsum("smp,sm->sp", Ja, r[idx])
-        A = np.einsum("smp,smq->spq", Ja, Ja)
-        free = ~(((ua <= 0.0) & (g > 0)) | ((ua >= 1.0) & (g < 0)))
-        d = np.einsum("spp->sp", A)
-        d = np.maximum(d, 1e-9 * d.max(axis=1, keepdims=True) + 1e-300)
-        M = A + (lam[idx, None] * d)[:, :, None] * eye
-        M = np.where(free[:, :, None] & free[:, None, :], M, eye)
-        delta = -np.linalg.solve(M, np.where(free, g, 0.0)[..., None])[..., 0]
-        u_new = np.clip(ua + np.nan_to_num(delta), 0.0, 1.0)
-        r_new, J_new, c_new = with_jacobian(u_new, idx)
-        better = c_new < cost[idx]
-        converged = better & (cost[idx] - c_new <= ftol * cost[idx])
-        tiny = np.max(np.abs(u_new - ua), axis=1) < 1e-12
-        acc, rej = idx[better], idx[~better]
-        u[acc], r[acc], J[acc], cost[acc] = u_new[better], r_new[better], J_new[better], c_new[better]
-        lam[acc] /= 3.0
-        lam[rej] *= 4.0
-        active[idx[converged | tiny]] = False
-        active[rej[lam[rej] > 1e6]] = False
-    return u, cost
+    def screen(st: batched_lm.Starts) -> dict:
+        if done[0] or st.nit.max() < PRUNE_AFTER:
+            return {}
+        done[0] = True
+        best = np.full(owner.max() + 1, np.inf)
+        np.minimum.at(best, owner, st.ssr)
+        return {i: "pruned" for i in np.flatnonzero(st.running)
+                if st.ssr[i] > PRUNE_RATIO * best[owner[i]]}
+    return screen
 
 
 def fit_batch(law: ContactLaw, cohort: Cohort, starts: Sequence[Sequence[Mapping[str, float]]],
@@ -304,8 +264,10 @@ def fit_batch(law: ContactLaw, cohort: Cohort, starts: Sequence[Sequence[Mapping
         f = simulate_reference(law, cohort.refs[0], masses[own], vals, substeps=substeps, n_samples=width)
         return (f - REF[own]) * MASK[own]
 
-    u, cost = _lm(resid, sc.to_u(X0), owner)
-    X = sc.to_x(u)
+    st = batched_lm.solve(resid, sc.to_u(X0), max_iter=MAXITER, ftol=FTOL, xtol=1e-12,
+                          gtol=1e-12, h=DIFF_STEP, screen=_prune(owner))
+    cost = st.ssr
+    X = sc.to_x(st.u)
     out = []
     for i in range(len(cohort.refs)):
         units = np.flatnonzero(owner == i)

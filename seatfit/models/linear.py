@@ -190,9 +190,15 @@ class LinearModel:
         return {name: h[0] for name, h in result.items()} if single else result
 
     def evaluator(self, freq_hz, outputs: Sequence[str] | None = None, *,
-                  method: str = "auto") -> "FrfEvaluator":
+                  method: str = "auto", singular: str = "raise") -> "FrfEvaluator":
         """:meth:`frf` at fixed frequencies and outputs, checked once: the evaluator takes
-        an (n_sets, n_par) parameter array and returns output -> (n_sets, n_freq)."""
+        an (n_sets, n_par) parameter array and returns output -> (n_sets, n_freq).
+        ``singular``: a set whose dynamic stiffness is singular (a coordinate with no
+        mass, stiffness or damping) raises a ModelError (``"raise"``) or gets NaN
+        responses (``"nan"``: an optimiser's batch, where one such set must not fail
+        the others)."""
+        if singular not in ("raise", "nan"):
+            raise ModelError(f"{singular=} must be 'raise' or 'nan'")
         names = list(self.output_names if outputs is None else outputs)
         self._check_outputs(names)
         if method not in ("auto", "modal", "solve"):
@@ -202,7 +208,7 @@ class LinearModel:
                 np.any(freq <= 0):
             raise ModelError("freq_hz must be a non-empty 1-D array of finite frequencies "
                              "> 0 Hz")
-        return FrfEvaluator(self, freq, tuple(names), method)
+        return FrfEvaluator(self, freq, tuple(names), method, singular)
 
     # ---- modes ------------------------------------------------------------------
     def poles(self, params=None) -> np.ndarray:
@@ -269,8 +275,9 @@ class FrfEvaluator:
     """
 
     def __init__(self, model: LinearModel, freq_hz: np.ndarray, outputs: tuple[str, ...],
-                 method: str):
+                 method: str, singular: str = "raise"):
         self.model = model
+        self.singular = singular
         self.freq_hz = freq_hz
         self.outputs = outputs
         self.method = method
@@ -296,6 +303,12 @@ class FrfEvaluator:
         cmat = np.stack([c for _, c, _ in terms], axis=1)        # (S, T, n)
         dvec = np.stack([d for _, _, d in terms], axis=1)        # (S, T)
         values = _coordinate_functionals(asm, cmat, s, self.method)  # (S, T, F)
+        if self.singular == "raise":
+            bad = np.flatnonzero(np.isnan(values).any(axis=(1, 2)))
+            if bad.size:
+                raise ModelError("the dynamic stiffness K + jwC - w^2 M is singular at some "
+                                 "frequency: a coordinate has no mass, stiffness or damping "
+                                 f"(parameter sets {bad.tolist()})")
         values += dvec[:, :, None]
         result = {}
         for name, (num, den) in layout.items():
@@ -366,8 +379,9 @@ def _modal(asm: Assembled, cmat: np.ndarray, s: np.ndarray, out: np.ndarray) -> 
     sel = np.flatnonzero(ok)
     for start in range(0, sel.size, step):
         rows = sel[start:start + step]
-        g = 1.0 / (s[None, None, :] - lam[rows, :, None])
-        out[good[rows]] = residues[rows] @ g
+        with np.errstate(divide="ignore", invalid="ignore"):     # an undamped pole on a line
+            g = 1.0 / (s[None, None, :] - lam[rows, :, None])
+            out[good[rows]] = residues[rows] @ g
     done[good[ok]] = True
     return done
 
@@ -380,7 +394,9 @@ def _safe_inv(v: np.ndarray) -> np.ndarray:
 
 
 def _stacked_solve(m, c, k, b_k, b_c, cmat, s) -> np.ndarray:
-    """``c . H`` by solving ``(K + sC + s^2 M) H = b_k + s b_c`` for all (set, freq) at once."""
+    """``c . H`` by solving ``(K + sC + s^2 M) H = b_k + s b_c`` for all (set, freq) at once.
+    A set whose dynamic stiffness is singular at some frequency (a coordinate with no mass,
+    stiffness or damping) gets NaN, the others their values."""
     n_sets, n = m.shape[:2]
     out = np.empty((n_sets, cmat.shape[1], s.size), dtype=complex)
     f_step = max(1, min(s.size, 8192 // max(1, n_sets)))
@@ -391,8 +407,14 @@ def _stacked_solve(m, c, k, b_k, b_c, cmat, s) -> np.ndarray:
         rhs = b_k[:, None, :] + sf[None, :, None] * b_c[:, None, :]
         try:
             h = np.linalg.solve(z, rhs[..., None])[..., 0]
-        except np.linalg.LinAlgError:
-            raise ModelError("the dynamic stiffness K + jwC - w^2 M is singular at some "
-                             "frequency: a coordinate has no mass, stiffness or damping") from None
+        except np.linalg.LinAlgError:           # one set at a time: NaN for the singular ones
+            h = np.stack([_solve_or_nan(zi, ri) for zi, ri in zip(z, rhs)])
         out[:, :, f0:f0 + f_step] = np.einsum("stn,sfn->stf", cmat, h)
     return out
+
+
+def _solve_or_nan(z: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    try:
+        return np.linalg.solve(z, rhs[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        return np.full(rhs.shape, np.nan, dtype=complex)

@@ -2,17 +2,17 @@
 
 A biodynamic model's objective has several basins (a resonance can be made by either
 of two springs, a mass can trade against a damper), and a local method ends in the one
-its start lies in. This strategy runs :func:`scipy.optimize.least_squares` (trust-region
-reflective, bounds) from many starts and says how sure it is of the best one:
+its start lies in. This strategy runs bounded Levenberg–Marquardt (:mod:`.batched_lm`)
+from many starts and says how sure it is of the best one:
 
 1. Starts: the config/catalog start, then a scrambled Sobol sequence
    (:class:`scipy.stats.qmc.Sobol`, seeded from ``rng``) in the box, in
    :class:`~.coordinates.BoxCoordinates` (log-uniform for the positive parameters that
    span decades: stiffness, damping, masses bounded by 0; linear otherwise). Sobol
    points come in blocks of ``round_size`` (a power of 2 keeps the sequence balanced).
-2. Every start of a round runs at once (:mod:`.lockstep`): the residuals and the
-   forward-difference Jacobians (``n_par`` perturbed sets per Jacobian) that the
-   starts ask for are evaluated in ONE batched model call.
+2. Every start of a round runs at once (:func:`.batched_lm.solve`): an iteration of all
+   of them, their trial points and the forward-difference neighbours of each, is ONE
+   batched model call.
 3. After each round the best value so far is the candidate minimum; ``hits`` counts the
    starts that ended within ``hit_rtol`` (relative) of it. The search stops when
    ``hits >= min_hits`` (independent starts agreeing on the same lowest value) and the
@@ -22,10 +22,9 @@ reflective, bounds) from many starts and says how sure it is of the best one:
    starts exactly then. Otherwise it stops when ``max_starts`` have run. ``hits``, the
    starts and the estimate are recorded; ``success`` is False when the rule was not met.
    A start still above ``abandon_ratio`` x the lowest value a start has finished at
-   that has lowered its value by less than 1 % over its last ``patience`` evaluations
-   is abandoned
-   (it sits in another basin, or crawls along a bound); it counts as a start, never
-   as a hit.
+   that has lowered its value by less than 1 % over its last ``patience`` iterations
+   is abandoned (it sits in another basin, or crawls along a bound); it counts as a
+   start, never as a hit.
    Whether the best point is a first-order point is the fit verdict's to say
    (:mod:`seatfit.fit.verdict`), for every optimiser alike.
 
@@ -35,11 +34,10 @@ Deterministic: the same rng state gives the same starts and the same bits.
 from __future__ import annotations
 
 import numpy as np
-from scipy import optimize
 from scipy.stats import qmc
 
 from seatfit.errors import FitError, ModelError
-from seatfit.fit.optimizers import lockstep
+from seatfit.fit.optimizers import batched_lm
 from seatfit.fit.optimizers.base import (
     Evaluator,
     OptimizeResult,
@@ -69,13 +67,14 @@ OPTIONS = {
     "max_starts": Option(64, positive_int, "Sobol starts at most (the config start not counted)"),
     "min_hits": Option(3, positive_int, "starts that must reach the best value before the search stops"),
     "unexplored": Option(0.05, positive_float, "the search also needs the Bayesian estimate of the unexplored share of the box below this"),
-    "hit_rtol": Option(1e-6, positive_float, "relative distance to the best value that counts as reaching it"),
-    "max_nfev": Option(100, positive_int, "residual evaluations per start (least_squares' max_nfev)"),
-    "patience": Option(10, positive_int, "evaluations over which a start far above the best must lower its value by 1 % or be abandoned"),
+    "hit_rtol": Option(1e-4, positive_float, "relative distance to the best value that counts as reaching it"),
+    "distinct_rtol": Option(1e-2, positive_float, "minima closer than this (relative) count as one in the unexplored estimate"),
+    "max_iter": Option(100, positive_int, "Levenberg-Marquardt iterations per start (each one residual evaluation with its Jacobian)"),
+    "patience": Option(10, positive_int, "iterations over which a start far above the best must lower its value by 1 % or be abandoned"),
     "abandon_ratio": Option(10.0, positive_float, "abandon a start still above this times the best finished value"),
-    "ftol": Option(1e-10, positive_float, "least_squares ftol"),
-    "xtol": Option(1e-10, positive_float, "least_squares xtol (box coordinates)"),
-    "gtol": Option(1e-10, positive_float, "least_squares gtol"),
+    "ftol": Option(1e-10, positive_float, "a start ends when a step lowers its sum of squares by at most this share"),
+    "xtol": Option(1e-10, positive_float, "a start ends when its step is below this in every box coordinate"),
+    "gtol": Option(1e-10, positive_float, "a start ends when its largest free gradient component is at most this times its sum of squares"),
     "diff_step": Option(1e-7, positive_float, "forward-difference step, box coordinates"),
     "include_start": Option(True, boolean, "the config start is the first start (false: Sobol starts only)"),
 }
@@ -92,90 +91,27 @@ def minimize(problem, rng, **options) -> OptimizeResult:
     return run(ev, opts, rng)
 
 
-class _Start:
-    """One least_squares run in box coordinates; its requests go through ``request``
-    (batched with the other starts' by :func:`lockstep.run`).
-
-    Each residual request carries the forward-difference points of its Jacobian too
-    (n + 1 rows): least_squares asks for the Jacobian wherever it accepts a step, and a
-    batched row costs a few per cent of a call, so a step costs one round trip instead
-    of two. ``ssr``, ``u`` and ``evaluations`` are its best so far (read by the screen).
-    """
-
-    def __init__(self, u0: np.ndarray):
-        self.u0 = u0
-        self.ssr, self.u, self.evaluations = np.inf, u0, 0
-        self.history: list[float] = []       # best ssr after each evaluation
-        self.message = ""
-
-    def stalled(self, window: int) -> bool:
-        """Whether the best value fell by less than 1 % (STALL) over the last
-        ``window`` evaluations."""
-        return (len(self.history) > window
-                and self.history[-1] > STALL * self.history[-1 - window])
-
-    def __call__(self, request, h: float, opts: dict) -> "_Start":
-        n = self.u0.size
-        cache = {}
-
-        def evaluate(u):
-            step = np.where(u + h > 1.0, -h, h)
-            R = request(np.vstack([u, u + np.diag(step)]))
-            r = R[0]
-            cache["u"], cache["r"] = u.copy(), r
-            with np.errstate(invalid="ignore"):
-                J = ((R[1:] - r) / step[:, None]).T
-            cache["J"] = np.where(np.isfinite(J), J, 0.0)    # a step into an unevaluable set
-            ssr = float(r @ r)
-            self.evaluations += 1
-            if ssr < self.ssr:
-                self.ssr, self.u = ssr, u.copy()
-            self.history.append(self.ssr)
-
-        def fun(u):
-            evaluate(u)
-            return cache["r"]
-
-        def jac(u):
-            if not np.array_equal(cache.get("u"), u):
-                evaluate(u)
-            return cache["J"]
-
-        try:
-            res = optimize.least_squares(
-                fun, self.u0, jac=jac, bounds=(np.zeros(n), np.ones(n)), method="trf",
-                ftol=opts["ftol"], xtol=opts["xtol"], gtol=opts["gtol"],
-                max_nfev=opts["max_nfev"], x_scale=1.0)
-        except lockstep.Stopped:            # the screen set the message
-            return self
-        if 2.0 * float(res.cost) <= self.ssr:
-            self.ssr, self.u = 2.0 * float(res.cost), np.asarray(res.x)
-        self.message = str(res.message)
-        return self
-
-
-def _screen(runs: list[_Start], ends: list, best_final: list[float], opts: dict, atol: float):
-    """Stop the starts that are above ``abandon_ratio`` times the lowest value a start
-    has finished at and have stalled: lowered by less than 1 % over their last
-    ``patience`` evaluations (a start still descending goes on, whatever its value).
-    Once the starts finished so far (``ends`` of earlier rounds and this round's) meet
-    the stopping rule, and no start still running is below their best, the rest of the
-    round is stopped too: the search has its answer."""
-    def screen(waiting, finished):
-        done = [s for s in finished.values() if isinstance(s, _Start)]
-        for start in done:
-            if _converged(start.message):
-                best_final[0] = min(best_final[0], start.ssr)
-        best, _, _, met = _rule(ends + [(s.ssr, s.u, s.message) for s in done], opts, atol)
-        if met and all(runs[i].ssr >= best * (1 - opts["hit_rtol"]) for i in waiting):
-            for i in waiting:
-                runs[i].message = "stopped: the search had its answer"
-            return set(waiting)
+def _screen(ends: list, best_final: list[float], opts: dict, atol: float):
+    """The screen of one round's :func:`batched_lm.solve`: stop the starts that are above
+    ``abandon_ratio`` times the lowest value a start has finished at and have stalled
+    (lowered by less than 1 % over their last ``patience`` iterations; a start still
+    descending goes on, whatever its value). Once the starts finished so far (``ends``
+    of earlier rounds and this round's) meet the stopping rule, and no start still
+    running is below their best, the rest of the round is stopped too: the search has
+    its answer."""
+    def screen(st: batched_lm.Starts) -> dict:
+        done = np.flatnonzero(~st.running)
+        for i in done:
+            if st.message[i] in batched_lm.CONVERGED:
+                best_final[0] = min(best_final[0], float(st.ssr[i]))
+        running = np.flatnonzero(st.running)
+        best, _, _, met = _rule(ends + [(st.ssr[i], st.u[i], st.message[i]) for i in done],
+                                opts, atol)
+        if met and np.all(st.ssr[running] >= best * (1 - opts["hit_rtol"])):
+            return {i: "stopped: the search had its answer" for i in running}
         limit = opts["abandon_ratio"] * best_final[0]
-        stop = {i for i in waiting if runs[i].ssr > limit and runs[i].stalled(opts["patience"])}
-        for i in stop:
-            runs[i].message = "abandoned"
-        return stop
+        return {i: "abandoned" for i in running
+                if st.ssr[i] > limit and st.stalled(i, opts["patience"], STALL)}
     return screen
 
 
@@ -188,14 +124,15 @@ def _rule(ends: list, opts: dict, atol: float) -> tuple[float, int, float, bool]
     hits = int(np.sum(ssr <= best * (1 + opts["hit_rtol"]) + atol))
     left = unexplored([e[0] for e in ends if _converged(e[2])],
                       sum(not _converged(e[2]) and not e[2].startswith("stopped") for e in ends),
-                      opts["hit_rtol"], atol)
+                      opts["distinct_rtol"], atol)
     return best, hits, left, bool(np.isfinite(best) and hits >= opts["min_hits"]
                                   and left <= opts["unexplored"])
 
 
 def _converged(message: str) -> bool:
-    """Whether a start ended at a local minimum (not abandoned, failed or out of budget)."""
-    return not message.startswith(("abandoned", "failed", "The maximum", "stopped"))
+    """Whether a start ended at a local minimum (not abandoned, failed, out of budget or
+    stopped)."""
+    return message in batched_lm.CONVERGED
 
 
 def _best(ends: list) -> np.ndarray:
@@ -226,18 +163,18 @@ def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
     n = ev.n
     box = BoxCoordinates(ev.lower, ev.upper)
     sobol = qmc.Sobol(n, scramble=True, seed=rng)
-    h = opts["diff_step"]
 
-    def residuals(U):
-        """Residuals of a batch; a set the model cannot evaluate (ModelError: a coordinate
-        left with no mass, stiffness or damping) gets inf instead of failing the batch."""
-        X = box.to_x(np.clip(U, 0.0, 1.0))
+    def residuals(U, starts=None):
+        """Residuals of a batch; a set the model cannot evaluate (ModelError) gets inf
+        instead of failing the batch (the batch is halved until the sets that fail are
+        alone). The problem is the same for every start."""
         try:
-            return ev.r(X)
+            return ev.r(box.to_x(U))
         except ModelError:
-            if len(X) == 1:
+            if len(U) == 1:
                 return np.full((1, n_residuals), np.inf)
-            return np.vstack([residuals(u[None, :]) for u in U])
+            half = len(U) // 2
+            return np.vstack([residuals(U[:half]), residuals(U[half:])])
 
     try:
         r0 = ev.r(ev.x0[None, :])[0]
@@ -249,7 +186,6 @@ def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
     start_ssr = float(r0 @ r0)
     atol = 1e-12 * start_ssr if np.isfinite(start_ssr) else 0.0
 
-    starts: list[np.ndarray] = []
     ends: list[tuple[float, np.ndarray, str]] = []     # (ssr, u, message) per start
     trace = [ev.f1(ev.x0)]
     rounds = []
@@ -258,7 +194,7 @@ def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
     used = 0
     while True:
         block = []
-        if not starts and opts["include_start"]:
+        if not ends and opts["include_start"]:
             block.append(np.clip(box.to_u(ev.x0), 0.0, 1.0))
         take = min(opts["round_size"], opts["max_starts"] - used)
         if take > 0:
@@ -266,15 +202,11 @@ def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
             used += take
         if not block:
             break
-        starts += block
-        runs = [_Start(u0) for u0 in block]
-        out = lockstep.run([lambda req, run=run: run(req, h, opts) for run in runs],
-                           residuals, _screen(runs, ends, best_final, opts, atol))
-        for res in out:
-            if isinstance(res, _Start):
-                ends.append((res.ssr, res.u, res.message))
-            else:                               # a start the model cannot evaluate
-                ends.append((np.inf, np.full(n, np.nan), f"failed: {res}"))
+        st = batched_lm.solve(residuals, np.array(block), max_iter=opts["max_iter"],
+                              ftol=opts["ftol"], xtol=opts["xtol"], gtol=opts["gtol"],
+                              h=opts["diff_step"],
+                              screen=_screen(ends, best_final, opts, atol))
+        ends += [(float(st.ssr[i]), st.u[i], str(st.message[i])) for i in range(len(block))]
         best_ssr, hits, left, met = _rule(ends, opts, atol)
         trace.append(float(ev.f1(box.to_x(_best(ends)))) if np.isfinite(best_ssr) else np.inf)
         rounds.append({"starts": len(ends), "best_ssr": best_ssr, "hits": hits,
@@ -282,8 +214,8 @@ def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
         if met or used >= opts["max_starts"]:
             break
     if not np.isfinite(best_ssr):
-        raise FitError(f"{NAME}: the model could not be evaluated from any of {len(ends)} starts; "
-                       f"{ends[0][2]}")
+        raise FitError(f"{NAME}: the model could not be evaluated from any of {len(ends)} "
+                       "starts (every start gave a non-finite residual)")
     u_best = np.clip(_best(ends), 0.0, 1.0)
     x = ev.clip(box.to_x(u_best))
     fx = ev.f1(x)
