@@ -10,12 +10,13 @@
 # low below 1.5 Hz): each quantity carries its own band_hz.
 #
 # Fit: eq. (1) (objective modphase: modulus and phase, W_m = 1, W_p = mean |M|^2 by
-# default, summed over the eight quantities inside one root), Box's Complex method with
-# Liu & Qiu's bound handling (Fig. 2): first boundaries half and double of Table 2's
-# initial values (the model's own bounds and defaults), a parameter that ends on a
-# boundary is re-centred (new start = its result, new bounds half/double of it), at most
-# three re-centring rounds. The hard limits below (model.bounds: 1/8 and 8 times Table 2)
-# are only the region the re-centring may reach (three doublings). One fit per session
+# default, summed over the eight quantities inside one root) by seatfit's default
+# multistart over the hard limits below (model.bounds: 1/8 and 8 times Table 2's
+# initial values, the region Liu & Qiu's re-centring can reach in three doublings).
+# The study's own method, Box's Complex with the bound handling of Fig. 2 (first
+# boundaries half and double of Table 2, a parameter ending on a boundary re-centred,
+# at most three rounds), is `optimizer: complex` with
+# `options: {bounds: start, max_recentre: 3, maxiter: 500, polish: gradient}`. One fit per session
 # (per subject and magnitude, as the study).
 #
 # Data: ../sample_data/localised/data/, written by sample_data/make_localised_data.py
@@ -101,18 +102,10 @@ fit:
   targets: [AMzz, AMzzt, AMzzm, AMzzf, AMzx, AMzxt, AMzxm, AMzxf]
   objective: modphase         # eq. (1)
   weights: none
-  optimizer: complex          # Box (1965) + re-centring (Fig. 2)
-  # Box's method alone (Liu & Qiu) closes in slowly with 24 parameters: the default budget
-  # (500 x 24 iterations a run) takes ~100 s a session and stops at a higher objective
-  # than 500 iterations a run finished by the gradient method (`polish`, our addition),
-  # which takes ~5 s (sample s01-e1: 13.06 against 12.87). The gradient method alone from
-  # Table 2 reaches the same 12.87 here in ~1 s: try `--optimizer gradient`.
-  options: {bounds: start, max_recentre: 3, maxiter: 500, polish: gradient}
-  # Departure from the default (multistart): with 24 parameters and 8 quantities one
-  # multistart session takes ~50 s here (9 of 9 starts reach the same 12.87), the
-  # Complex method finished by least squares ~7 s; so neither is the default fit nor
-  # the comparison with it run. `--optimizer multistart` makes it.
-  compare_default: false
+  optimizer: multistart
+  # Sample s01-e1: 12.87 (11 of 17 starts), the value Box's method finished by the
+  # gradient method reaches; about 10 s a session against its 6 s (Box's method alone:
+  # about 100 s and 13.06).
   seed: 1
   per: session
 report: {formats: [md, html]}

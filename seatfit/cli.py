@@ -71,7 +71,7 @@ def _print_fits(summaries: list[dict], as_json: bool, quiet: bool) -> None:
 @main.command()
 @click.argument("config", type=click.Path(dir_okay=False))
 @click.option("--model", "models", help="Model name, alias or YAML path; several comma-separated.")
-@click.option("--optimizer", help="nelder-mead | gradient | ga | hom | complex (default: fit.optimizer).")
+@click.option("--optimizer", help="multistart | nelder-mead | gradient | ga | hom | complex (default: fit.optimizer; its fit.options apply only to it).")
 @click.option("--seed", type=int, help="Seed of every random number (default: fit.seed).")
 @click.option("--store", type=click.Path(dir_okay=False), help="Results store (default: the config's output).")
 @click.option("--add-effect", "add_effects", multiple=True, metavar="SPEC",

@@ -40,9 +40,8 @@ def test_targets_map_to_model_outputs(config):
 
 
 def test_fit_settings(config):
-    assert config.fit.objective == "modphase" and config.fit.optimizer == "complex"
-    assert config.fit.options == {"bounds": "start", "max_recentre": 3, "maxiter": 500,
-                                  "polish": "gradient"}
+    assert config.fit.objective == "modphase" and config.fit.optimizer == "multistart"
+    assert config.fit.options == {} and config.fit.compare_default
     spec = build("8dof").spec
     for name, (lo, hi) in config.model.bounds.items():
         v = spec.parameters[name].value

@@ -185,8 +185,10 @@ def test_resonance_of_the_overall_apparent_mass_falls_with_magnitude(spectra, li
     assert peaks[0] == pytest.approx(f[np.argmax(np.abs(low["AMzz"]))], abs=PEAK_HZ)
 
 
-def test_complex_fit_of_the_lowest_magnitude_recovers_the_stiffnesses(tmp_path, linear):
-    """Free: the vertical interface and viscera stiffnesses, from Table 2; others at truth."""
+def test_the_fit_of_the_lowest_magnitude_recovers_the_stiffnesses(tmp_path, linear):
+    """Free: the vertical interface and viscera stiffnesses, from Table 2; others at truth.
+    The shipped fit searches the hard limits (1/8..8 x Table 2): kfz lies outside Table 2's
+    half..double, where the study's re-centring reaches too."""
     keq = linearised_truth(truth.LOCALISED_MAGNITUDES[0])
     shipped = shipped_config(CONFIG, tmp_path)[1]
     fixed = {n: truth.LOCALISED_PARAMS[n] for n in truth.LOCALISED_TABLE2 if n not in FIT_RTOL}

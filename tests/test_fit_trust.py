@@ -155,3 +155,25 @@ def test_sets_the_model_cannot_evaluate_do_not_fail_the_search():
     res = optimizers.minimize("multistart", p, np.random.default_rng(4))
     np.testing.assert_allclose(res.x, [0.5, 2.0], atol=1e-6)
     assert res.extra["hits"] >= 3
+
+
+def test_optimality_is_the_decrease_a_gauss_newton_step_gives():
+    """Linear residuals A x - b in a linear box ([-10, 10]: BoxCoordinates is linear for
+    negative lower bounds): the Gauss-Newton step from x lands on the least-squares
+    solution x*, so optimality(x) = 1 - |A x* - b|^2 / |A x - b|^2 exactly; at x* it is 0."""
+    from seatfit.fit import verdict
+    from seatfit.fit.optimizers import ArrayProblem
+
+    rng = np.random.default_rng(11)
+    A, b = rng.normal(size=(20, 3)), rng.normal(size=20)
+    x_star = np.linalg.lstsq(A, b, rcond=None)[0]
+
+    def residuals(X):
+        return X @ A.T - b
+
+    p = ArrayProblem(("a", "b", "c"), [-10.0] * 3, [10.0] * 3, np.zeros(3),
+                     lambda X: np.sum(residuals(X) ** 2, axis=1), residuals)
+    x = x_star + np.array([0.3, -0.2, 0.5])
+    f, f_star = np.sum(residuals(x[None]) ** 2), np.sum(residuals(x_star[None]) ** 2)
+    assert verdict.optimality(p, x) == pytest.approx(1 - f_star / f, rel=1e-6)
+    assert verdict.optimality(p, x_star) <= 1e-12

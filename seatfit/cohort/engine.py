@@ -339,14 +339,16 @@ def plan_jobs(config_path: str | Path, models: str | None = None, optimizer: str
     pipeline.fit's order (so job i has pipeline.fit's random stream i).
 
     Everything that can fail on the config (unknown optimiser, option, model, target)
-    fails here, before any work.
+    fails here, before any work. ``fit.options`` belong to the config's optimiser: an
+    ``optimizer`` other than the config's runs with its own defaults.
     """
     cfg = load_config(config_path)
     store = Path(store) if store is not None else cfg.output
     spectra = read_spectra(store) if spectra is None else spectra
+    options = cfg.fit.options if optimizer in (None, cfg.fit.optimizer) else {}
     optimizer = optimizer or cfg.fit.optimizer
     seed = cfg.fit.seed if seed is None else seed
-    check_options(optimizer, cfg.fit.options, optimizers.options(optimizer))
+    check_options(optimizer, options, optimizers.options(optimizer))
     effects = [*cfg.model.effects, *(parse_effect(e) for e in add_effects)]
     specs = []
     for chosen in target_sets(cfg):
@@ -356,7 +358,7 @@ def plan_jobs(config_path: str | Path, models: str | None = None, optimizer: str
                 used = _unit_sessions(cfg, unit, problem)
                 specs.append(JobSpec(
                     index=len(specs), unit=unit, model=name, effects=tuple(effects),
-                    optimizer=optimizer, options=dict(cfg.fit.options), seed=seed,
+                    optimizer=optimizer, options=dict(options), seed=seed,
                     config_path=str(cfg.path), config_text=cfg.text, sessions=used,
                     spectra={s: spectra[s] for s in used}, targets=tuple(chosen)))
     return CohortRun(cfg, store, seed, optimizer, effects, specs)

@@ -3,9 +3,10 @@
 Every fit gets a :class:`Verdict`:
 
 * ``converged``: first-order optimality within the bounds. A Gauss-Newton step over the
-  parameters not held at a bound (in :class:`~.optimizers.coordinates.BoxCoordinates`)
-  would lower the sum of squared residuals by less than ``OPTIMALITY_RTOL`` of it
-  (``optimality`` is that fraction; it does not depend on the parameters' units).
+  parameters not held at a bound (in :class:`~.optimizers.coordinates.BoxCoordinates`),
+  or a fraction of it, lowers the sum of squared residuals by less than
+  ``OPTIMALITY_RTOL`` of it, measured (``optimality`` is that fraction; it does not
+  depend on the parameters' units).
 * ``hits`` / ``starts``: how many starts of a multistart search reached the best value
   (None for single-start optimisers).
 * ``default_value``: for a fit by another optimiser (a seed's method), the objective the
@@ -36,7 +37,8 @@ from . import objectives
 from .optimizers.base import fd_jacobian
 from .optimizers.coordinates import BoxCoordinates
 
-OPTIMALITY_RTOL = 1e-6     # converged: a Gauss-Newton step would gain less than this
+OPTIMALITY_RTOL = 1e-6     # converged: a Gauss-Newton step gains less than this
+STEP_FRACTIONS = 0.5 ** np.arange(8)    # of the Gauss-Newton step, tried at once
 FLOOR_SIGMAS = 3.0         # chi²/ν above 1 + this many standard deviations: not reached
 ADVICE = ("the model misses something, or the optimiser stopped early: "
           "run `seatfit diagnose`")
@@ -130,11 +132,13 @@ def independent_count(problem, n_residuals: int) -> float:
 
 
 def optimality(problem, x: np.ndarray, rel_step: float = 1e-7) -> float:
-    """Relative decrease of Σr² a bounded Gauss-Newton step from ``x`` would give.
+    """Relative decrease of Σr² a bounded Gauss-Newton step from ``x`` gives.
 
     Forward differences in box coordinates (one batched call of n + 1 sets). Parameters
     held at a bound by the gradient (at 0 with ∂Σr²/∂u > 0, at 1 with < 0) are left out;
-    over the others the step is ``lstsq(J, -r)`` and the decrease ``|J δ|² / |r|²``.
+    over the others the step is ``δ = lstsq(J, -r)``. The decrease is measured: the
+    lowest Σr² at ``x + t δ`` (clipped to the box) for t = 1, 1/2, ..., 1/128, one more
+    batched call, relative to Σr²(x); 0 when none is lower.
     """
     lo, hi = np.asarray(problem.lower, float), np.asarray(problem.upper, float)
     finite = np.isfinite(lo) & np.isfinite(hi)
@@ -157,9 +161,17 @@ def optimality(problem, x: np.ndarray, rel_step: float = 1e-7) -> float:
     held = finite & (((u <= edge) & (g > 0)) | ((u >= 1 - edge) & (g < 0)))
     if held.all():
         return 0.0
-    Jf = J[:, ~held]
-    delta = np.linalg.lstsq(Jf, -r, rcond=None)[0]
-    return float(np.sum((Jf @ delta) ** 2) / ssr)
+    delta = np.zeros_like(u)
+    delta[~held] = np.linalg.lstsq(J[:, ~held], -r, rcond=None)[0]
+    # the decrease measured along the step, not the linear model's prediction: in a flat,
+    # curved valley (a weakly identified parameter) the prediction |J d|^2 can be large
+    # at a minimum, where no step lowers the sum of squares
+    lo_u, hi_u = np.where(finite, 0.0, -np.inf), np.where(finite, 1.0, np.inf)
+    trial = np.clip(u + STEP_FRACTIONS[:, None] * delta, lo_u, hi_u)
+    R = np.asarray(problem.residuals(to_x(trial)), dtype=float)
+    with np.errstate(invalid="ignore", over="ignore"):
+        lowest = np.nanmin(np.where(np.isfinite(R).all(axis=1), np.sum(R ** 2, axis=1), np.inf))
+    return float(max(0.0, (ssr - lowest) / ssr))
 
 
 def chi2_refit(problem, x: np.ndarray) -> np.ndarray:

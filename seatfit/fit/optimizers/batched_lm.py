@@ -16,9 +16,11 @@ problems*, 2004, sections 3.2 and 3.4):
 * step ``δ = -(JᵀJ + λ D)⁻¹ Jᵀr`` with Marquardt's scaling ``D = diag(JᵀJ)`` (floored
   at 1e-9 of its largest entry, so a parameter without influence does not make the
   system singular);
-* bounds ``0 <= u <= 1`` by projection: the trial point is clipped to the box, and a
-  parameter at a bound whose gradient points out of the box is held for the step
-  (its row and column are taken out);
+* bounds ``0 <= u <= 1``: a parameter at a bound whose gradient points out of the box
+  is held for the step (its row and column are taken out); a parameter the step would
+  take out of the box is put on its bound and the step of the others solved again
+  with it there (an active-set correction; the clipped step alone can stall against a
+  bound);
 * the gain ratio ``ρ`` (actual over predicted decrease) sets λ: accepted (``ρ > 0``):
   ``λ ← λ max(1/3, 1 - (2ρ - 1)³)``; rejected: ``λ ← λ ν``, ``ν ← 2ν``;
 * a start ends when an accepted step lowers the sum of squares by at most ``ftol`` of
@@ -91,6 +93,14 @@ def _with_jacobian(residuals: Callable, U: np.ndarray, starts: np.ndarray, h: fl
     return r, J, ssr
 
 
+def _step(M: np.ndarray, g: np.ndarray, free: np.ndarray) -> np.ndarray:
+    """``-M⁻¹ g`` over the ``free`` parameters of each start (0 for the others)."""
+    eye = np.eye(M.shape[-1])
+    M = np.where(free[:, :, None] & free[:, None, :], M, eye)
+    delta = -np.linalg.solve(M, np.where(free, g, 0.0)[..., None])[..., 0]
+    return np.where(free & np.isfinite(delta), delta, 0.0)
+
+
 def solve(residuals: Callable[[np.ndarray, np.ndarray], np.ndarray], U0: np.ndarray, *,
           max_iter: int,
           ftol: float, xtol: float, gtol: float, h: float,
@@ -139,9 +149,15 @@ def solve(residuals: Callable[[np.ndarray, np.ndarray], np.ndarray], U0: np.ndar
         d = np.einsum("spp->sp", A)
         d = np.maximum(d, 1e-9 * d.max(axis=1, keepdims=True) + 1e-300)
         M = A + (lam[idx, None] * d)[:, :, None] * eye
-        M = np.where(free[:, :, None] & free[:, None, :], M, eye)
-        delta = -np.linalg.solve(M, g_free[..., None])[..., 0]
-        delta = np.where(np.isfinite(delta), delta, 0.0)
+        delta = _step(M, g, free)
+        # a free parameter the step takes out of the box goes to its bound, and the
+        # others' step is solved again with it there (an active-set correction: the
+        # clipped step alone can stall against a bound)
+        out = free & ((u + delta < 0.0) | (u + delta > 1.0))
+        if out.any():
+            held = np.where(out, np.clip(u + delta, 0.0, 1.0) - u, 0.0)
+            again = _step(M, g + np.einsum("spq,sq->sp", M, held), free & ~out)
+            delta = np.where(out, held, again)
         u_new = np.clip(u + delta, 0.0, 1.0)
         step = u_new - u
         # predicted decrease of the linear model for the projected step
