@@ -18,7 +18,7 @@ $(STAMP): pyproject.toml
 # built once; `make test PYTEST_ARGS=` runs in one process.
 PYTEST_ARGS ?= -n auto --dist loadfile
 test: install
-	$(PY) -m pytest -q $(PYTEST_ARGS)
+	$(PY) -m pytest -q --durations=15 $(PYTEST_ARGS)
 
 # The user's loop on the sample lateral study: estimate + fit, diagnose, refit with
 # the suggested effect, report; the objective before and after is printed.

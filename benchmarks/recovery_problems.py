@@ -8,8 +8,10 @@ One problem of a model, drawn from its own ``numpy.random.SeedSequence``:
   taken to span the two decades below its bound, [hi/100, hi], so its inner half is
   hi x 0.032..0.32 (lateral-3dof-B: m1 3.2-32 kg, k1 3.2-32 kN/m, c2 63-630 N s/m,
   around the catalog's 48 kg, 25 kN/m, 58 N s/m); a parameter spanning less than a
-  decade is uniform in its linear inner half. A draw whose FRF is not finite over the
-  band or whose lowest mode is not damped is drawn again (counted in ``rejected``);
+  decade is uniform in its linear inner half. A draw whose moving body is not a seated
+  adult's (BODY_MASS_KG, the masses less those moving with the base), whose FRF is not
+  finite over the band or whose lowest mode is not damped is drawn again (counted in
+  ``rejected``);
 * band 0.25 Hz .. f_hi, f_hi uniform in 10..30 Hz, on the Welch grid (df = 0.125 Hz);
 * data: the model FRF at the truth plus complex circular Gaussian noise of relative
   standard deviation ``noise`` (uniform in 0.5..2 %), ``random_error = noise`` and the
@@ -38,6 +40,7 @@ NOISE = (0.005, 0.02)
 ZERO_LOWER_DECADES = 2.0   # a [0, hi] parameter's truth: the two decades below hi
 N_AVG = 15                  # 65 s records, 8 s Hann segments, 50 % overlap
 MAX_DRAWS = 1000
+BODY_MASS_KG = (30.0, 120.0)    # the moving body of a seated adult (the seeds' 50-90 kg)
 
 
 @dataclass
@@ -77,8 +80,18 @@ def fitted_outputs(model) -> tuple[list[str], str]:
     raise ValueError(f"model {model.name} has no apparent-mass or transmissibility output")
 
 
+def body_mass_kg(model, full: dict) -> float:
+    """The moving body's mass: the bodies' masses, less those moving with the base (a seat
+    frame above the force plate)."""
+    return float(sum(full[b.mass] for b in model.spec.bodies.values()
+                     if b.moves_with is None and isinstance(b.mass, str)))
+
+
 def physical(model, full: dict, freq: np.ndarray, outputs: list[str]) -> bool:
-    """The FRF is finite over the band and the lowest mode is damped."""
+    """A seated adult's body mass (BODY_MASS_KG), a finite FRF over the band and a damped
+    lowest mode."""
+    if not BODY_MASS_KG[0] <= body_mass_kg(model, full) <= BODY_MASS_KG[1]:
+        return False
     H = model.frf(freq, full, outputs=outputs)
     if not all(np.all(np.isfinite(h)) for h in H.values()):
         return False

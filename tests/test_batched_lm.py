@@ -18,7 +18,7 @@ def solve(residuals, U0, **kw):
     return batched_lm.solve(residuals, np.asarray(U0, float), **{**opts, **kw})
 
 
-def test_every_start_reaches_rosenbrocks_minimum_with_one_call_per_iteration():
+def test_every_start_reaches_rosenbrocks_minimum_with_two_calls_per_iteration():
     calls = []
 
     def counted(U, starts):
@@ -29,8 +29,9 @@ def test_every_start_reaches_rosenbrocks_minimum_with_one_call_per_iteration():
     st = solve(counted, U0)
     np.testing.assert_allclose(st.u, 0.75, atol=1e-6)
     assert set(st.message) <= set(batched_lm.CONVERGED)
-    assert len(calls) == st.nit.max() + 1                 # one batched call per iteration
-    assert max(calls) == 16 * 3                            # each start with its 2 neighbours
+    # per iteration: the trial points, then the neighbours of the accepted ones
+    assert st.nit.max() + 2 <= len(calls) <= 2 * st.nit.max() + 2
+    assert calls[:2] == [16, 16 * 2] and max(calls) == 16 * 2
 
 
 def test_a_bound_holds_as_scipys_bounded_linear_least_squares_does():

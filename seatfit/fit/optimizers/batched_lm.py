@@ -1,14 +1,14 @@
 """Levenberg–Marquardt in the unit box, for many starts at once.
 
 The local solver of :mod:`.multistart` and of the impact diagnosis: ``S`` starts of one
-least-squares problem advance together, and every iteration is ONE call of the batched
-residual function, with the trial points of the starts still running and the
-forward-difference neighbours of each (``n + 1`` rows a start), so an accepted step
-arrives with its Jacobian. A model evaluated in batches costs nearly the same for 100
-rows as for 1, and the linear algebra of all starts is one vectorised solve: this is
-what makes tens of starts cost about what one start costs with
-:func:`scipy.optimize.least_squares`, whose Python overhead is per iteration and per
-start.
+least-squares problem advance together. Every iteration is two calls of the batched
+residual function: the trial points of the starts still running, then the
+forward-difference neighbours of the accepted ones (``n`` rows a start; a rejected
+step needs no new Jacobian, about a quarter of the steps). A batched model call costs
+about a millisecond plus its rows, and the linear algebra of all starts is one
+vectorised solve: this is what makes tens of starts cost about what they cost in
+model evaluations alone, where :func:`scipy.optimize.least_squares` adds its Python
+overhead per iteration and per start.
 
 The method, per start (Madsen, Nielsen & Tingleff, *Methods for non-linear least squares
 problems*, 2004, sections 3.2 and 3.4):
@@ -73,24 +73,27 @@ class Starts:
         return len(h) > window and h[-1] > factor * h[-1 - window]
 
 
-def _with_jacobian(residuals: Callable, U: np.ndarray, starts: np.ndarray, h: float):
-    """Residuals (k, m), forward-difference Jacobians (k, m, n) and sums of squares (k,)
-    at the points ``U`` (k, n) of ``starts`` (k,), from ONE call of ``residuals`` on
-    k (n + 1) rows; the step goes inward at the upper bound. A non-finite Jacobian entry
-    (a neighbour the model cannot evaluate) is 0; a non-finite sum of squares is inf."""
+def _sums(r: np.ndarray) -> np.ndarray:
+    """Sums of squares of residual rows; inf where not finite."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        ssr = np.einsum("km,km->k", r, r)
+    return np.where(np.isfinite(ssr), ssr, np.inf)
+
+
+def _jacobian(residuals: Callable, U: np.ndarray, r: np.ndarray, starts: np.ndarray,
+              h: float) -> np.ndarray:
+    """Forward-difference Jacobians (k, m, n) at the points ``U`` (k, n) of ``starts``
+    (k,) with residuals ``r`` (k, m), from ONE call of ``residuals`` on the k n
+    neighbours; the step goes inward at the upper bound. A non-finite entry (a neighbour
+    the model cannot evaluate) is 0."""
     k, n = U.shape
     step = np.where(U + h <= 1.0, h, -h)
-    points = np.concatenate([U[:, None, :], U[:, None, :] + np.eye(n)[None] * step[:, None, :]],
-                            axis=1)
-    R = np.asarray(residuals(points.reshape(-1, n), np.repeat(starts, n + 1)),
-                   dtype=float).reshape(k, n + 1, -1)
-    r = R[:, 0]
+    points = U[:, None, :] + np.eye(n)[None] * step[:, None, :]
+    R = np.asarray(residuals(points.reshape(-1, n), np.repeat(starts, n)),
+                   dtype=float).reshape(k, n, -1)
     with np.errstate(invalid="ignore", over="ignore"):
-        J = ((R[:, 1:] - r[:, None, :]) / step[:, :, None]).transpose(0, 2, 1)
-        ssr = np.einsum("km,km->k", r, r)
-    J = np.where(np.isfinite(J), J, 0.0)
-    ssr = np.where(np.isfinite(ssr), ssr, np.inf)
-    return r, J, ssr
+        J = ((R - r[:, None, :]) / step[:, :, None]).transpose(0, 2, 1)
+    return np.where(np.isfinite(J), J, 0.0)
 
 
 def _step(M: np.ndarray, g: np.ndarray, free: np.ndarray) -> np.ndarray:
@@ -126,7 +129,9 @@ def solve(residuals: Callable[[np.ndarray, np.ndarray], np.ndarray], U0: np.ndar
     """
     U0 = np.clip(np.asarray(U0, dtype=float), 0.0, 1.0)
     S, n = U0.shape
-    r, J, ssr = _with_jacobian(residuals, U0, np.arange(S), h)
+    r = np.asarray(residuals(U0, np.arange(S)), dtype=float)
+    J = _jacobian(residuals, U0, r, np.arange(S), h)
+    ssr = _sums(r)
     st = Starts(U0.copy(), r, J, ssr, np.zeros(S, dtype=int),
                 np.where(np.isfinite(ssr), "", "failed").astype(object),
                 [[float(c)] for c in ssr])
@@ -168,15 +173,17 @@ def solve(residuals: Callable[[np.ndarray, np.ndarray], np.ndarray], U0: np.ndar
         idx, u_new, predicted = idx[moving], u_new[moving], predicted[moving]
         if idx.size == 0:
             continue
-        r_new, J_new, ssr_new = _with_jacobian(residuals, u_new, idx, h)
+        r_new = np.asarray(residuals(u_new, idx), dtype=float)
+        ssr_new = _sums(r_new)
         old = st.ssr[idx]
         actual = old - ssr_new
         with np.errstate(invalid="ignore", divide="ignore"):
             rho = np.where(predicted > 0, actual / predicted, -1.0)
         better = np.isfinite(ssr_new) & (actual > 0)
         acc, rej = idx[better], idx[~better]
-        st.u[acc], st.r[acc], st.J[acc], st.ssr[acc] = (u_new[better], r_new[better],
-                                                        J_new[better], ssr_new[better])
+        if acc.size:
+            st.J[acc] = _jacobian(residuals, u_new[better], r_new[better], acc, h)
+        st.u[acc], st.r[acc], st.ssr[acc] = u_new[better], r_new[better], ssr_new[better]
         lam[acc] *= np.maximum(1.0 / 3.0, 1.0 - (2.0 * np.clip(rho[better], 0.0, 1.0) - 1.0) ** 3)
         nu[acc] = 2.0
         lam[rej] *= nu[rej]

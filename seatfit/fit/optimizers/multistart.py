@@ -62,6 +62,16 @@ def _power_of_two(key, v):
     return v
 
 
+def _share(key, v):
+    try:
+        v = float(v)
+    except (TypeError, ValueError):
+        v = -1.0
+    if not 0.0 <= v <= 1.0:
+        raise FitError(f"{key} must be a number from 0 to 1")
+    return v
+
+
 OPTIONS = {
     "round_size": Option(8, _power_of_two, "Sobol starts per round (a power of 2); the first round adds the config start"),
     "max_starts": Option(64, positive_int, "Sobol starts at most (the config start not counted)"),
@@ -76,6 +86,8 @@ OPTIONS = {
     "xtol": Option(1e-10, positive_float, "a start ends when its step is below this in every box coordinate"),
     "gtol": Option(1e-10, positive_float, "a start ends when its largest free gradient component is at most this times its sum of squares"),
     "diff_step": Option(1e-7, positive_float, "forward-difference step, box coordinates"),
+    "near_start": Option(0.5, _share, "share of each round's Sobol starts placed in the config start's neighbourhood"),
+    "near_width": Option(0.25, positive_float, "half-width of that neighbourhood, box coordinates (0.25: one decade of a [0, hi] parameter)"),
     "include_start": Option(True, boolean, "the config start is the first start (false: Sobol starts only)"),
 }
 
@@ -158,6 +170,19 @@ def unexplored(minima: list[float], unresolved: int, rtol: float, atol: float = 
     return float(min(1.0, w * (w + 1) / (n * (n - 1))))
 
 
+def _place(points: np.ndarray, u_start: np.ndarray, opts: dict) -> np.ndarray:
+    """Sobol points of the unit box -> starts: every other point (a share ``near_start``
+    of the round) into the config start's neighbourhood, ``u_start +- near_width`` (box
+    coordinates: 0.25 is one decade of a [0, hi] parameter, clipped to the box), the
+    others left where they fall in the whole box. The config start is the study's prior
+    (published or catalog values): a body's parameters rarely lie decades from it, and
+    the whole box is still searched."""
+    near = np.zeros(len(points), dtype=bool)
+    near[: int(round(opts["near_start"] * len(points)))] = True
+    moved = np.clip(u_start + opts["near_width"] * (2.0 * points - 1.0), 0.0, 1.0)
+    return np.where(near[:, None], moved, points)
+
+
 def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
     """Run the multistart search on an :class:`Evaluator` with checked options."""
     n = ev.n
@@ -192,13 +217,14 @@ def run(ev: Evaluator, opts: dict, rng: np.random.Generator) -> OptimizeResult:
     best_ssr, hits = np.inf, 0
     best_final = [np.inf]            # lowest value a start has finished at (the screen's)
     used = 0
+    u_start = np.clip(box.to_u(ev.x0), 0.0, 1.0)
     while True:
         block = []
         if not ends and opts["include_start"]:
-            block.append(np.clip(box.to_u(ev.x0), 0.0, 1.0))
+            block.append(u_start)
         take = min(opts["round_size"], opts["max_starts"] - used)
         if take > 0:
-            block += list(sobol.random(opts["round_size"])[:take])
+            block += list(_place(sobol.random(opts["round_size"]), u_start, opts)[:take])
             used += take
         if not block:
             break
