@@ -44,7 +44,7 @@ def synthetic_study(folder: Path, study, effect=None, softening_kn=None, seed=0,
     config["sessions"] = [dict(config["sessions"][0], id=f"e{i + 1}", magnitude=m)
                           for i, m in enumerate(MAGNITUDES)]
     config["model"] = {"name": "lateral-3dof-B", "fixed": fixed or {}}
-    config["fit"] = {"targets": ["am"], "objective": "qe_complex", "optimizer": "gradient",
+    config["fit"] = {"targets": ["am"], "objective": "qe_complex", "optimizer": "multistart",
                      "seed": 3, "per": "session"}
     write_config(path, config)
     spec = load_model("lateral-3dof-B")

@@ -6,10 +6,12 @@ its start lies in. This strategy runs bounded Levenberg–Marquardt (:mod:`.batc
 from many starts and says how sure it is of the best one:
 
 1. Starts: the config/catalog start, then a scrambled Sobol sequence
-   (:class:`scipy.stats.qmc.Sobol`, seeded from ``rng``) in the box, in
+   (:class:`scipy.stats.qmc.Sobol`, seeded from ``rng``) in
    :class:`~.coordinates.BoxCoordinates` (log-uniform for the positive parameters that
    span decades: stiffness, damping, masses bounded by 0; linear otherwise). Sobol
-   points come in blocks of ``round_size`` (a power of 2 keeps the sequence balanced).
+   points come in blocks of ``round_size`` (a power of 2 keeps the sequence balanced);
+   half of each block (``near_start``) is placed within ``near_width`` (one decade) of
+   the config start, the study's prior, the other half in the whole box.
 2. Every start of a round runs at once (:func:`.batched_lm.solve`): an iteration of all
    of them, their trial points and the forward-difference neighbours of each, is ONE
    batched model call.
@@ -79,7 +81,7 @@ OPTIONS = {
     "unexplored": Option(0.05, positive_float, "the search also needs the Bayesian estimate of the unexplored share of the box below this"),
     "hit_rtol": Option(1e-4, positive_float, "relative distance to the best value that counts as reaching it"),
     "distinct_rtol": Option(1e-2, positive_float, "minima closer than this (relative) count as one in the unexplored estimate"),
-    "max_iter": Option(100, positive_int, "Levenberg-Marquardt iterations per start (each one residual evaluation with its Jacobian)"),
+    "max_iter": Option(100, positive_int, "Levenberg-Marquardt iterations per start (each a trial point, and its Jacobian when the step is accepted)"),
     "patience": Option(10, positive_int, "iterations over which a start far above the best must lower its value by 1 % or be abandoned"),
     "abandon_ratio": Option(10.0, positive_float, "abandon a start still above this times the best finished value"),
     "ftol": Option(1e-10, positive_float, "a start ends when a step lowers its sum of squares by at most this share"),
