@@ -19,10 +19,10 @@ Optimisers, on the same problem objects, one after the other, in this process:
   the unexplored share, multistart.unexplored, at most UNEXPLORED) or when MAX_STARTS
   have run.
 
-For the two scipy baselines a parameter set the model cannot evaluate (FitProblem raises
-a ModelError for a singular dynamic stiffness, e.g. a mass and its springs at 0) counts
-as an infinite objective, as seatfit's own optimisers count a NaN; an exception from
-a seatfit optimiser is reported as a crash.
+For the two scipy baselines a parameter set the model cannot evaluate (a singular
+dynamic stiffness, e.g. a mass and its springs at 0: NaN residuals from FitProblem, or
+a ModelError) counts as an infinite objective, as seatfit's own optimisers count it; an
+exception from a seatfit optimiser is reported as a crash.
 
 Every optimiser gets a generator from the problem's own stream (a child of
 SeedSequence(--seed) per model and problem; the same for each optimiser). Printed per
@@ -45,7 +45,7 @@ models are linear: a second or third magnitude would be another session of the s
 with its own noise, and only one session is fitted, so one is made.
 
 Run:
-  python benchmarks/bench_recovery.py --quick     # 10 problems a model, multistart and plain (~1 h)
+  python benchmarks/bench_recovery.py --quick     # 10 problems a model, multistart and plain (~20 min)
   python benchmarks/bench_recovery.py             # 7 models x 100 problems, 4 optimisers (hours)
   python benchmarks/bench_recovery.py --models lateral-3dof-B --problems 20 \
       --optimizers multistart,plain,hom

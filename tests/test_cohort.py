@@ -190,11 +190,32 @@ def test_a_failed_session_is_reported_by_name_and_the_others_land(few_jobs, coho
     assert same_results([serial[k] for k in good], [run.outcomes[k] for k in good])
 
 
-def test_two_local_processes_give_the_in_process_results_bit_for_bit(few_jobs):
+def test_two_local_processes_give_the_in_process_results_bit_for_bit(few_jobs, monkeypatch):
+    """With no start-up cost counted, the pool takes every job after the first."""
+    import seatfit.cohort.engine as engine
+
     specs, serial = few_jobs
+    pooled = []
+    run_processes = engine._run_processes
+    monkeypatch.setattr(engine, "POOL_START_S", 0.0)
+    monkeypatch.setattr(engine, "_run_processes",
+                        lambda left, *a: pooled.append(len(left)) or run_processes(left, *a))
     parallel = run_jobs(specs, jobs=2)
+    assert pooled == [5]
     assert same_results(serial, parallel)
     assert isinstance(parallel[3], JobFailure) and parallel[3].unit == "s02-e1"
+
+
+def test_short_jobs_never_wait_for_a_pool(few_jobs, monkeypatch):
+    """Jobs whose total time cannot pay for starting workers run in this process."""
+    import seatfit.cohort.engine as engine
+
+    specs, serial = few_jobs
+    # 20 jobs of 1 s on 2 workers save 10 s, more than the 3 s start-up; 5 of 0.5 s, 1.25 s
+    assert engine._pool_pays(1.0, 20, 2) and not engine._pool_pays(0.5, 5, 2)
+    monkeypatch.setattr(engine, "POOL_START_S", 1e9)
+    monkeypatch.setattr(engine, "_run_processes", lambda *a: pytest.fail("a pool was started"))
+    assert same_results(serial, run_jobs(specs, jobs=2))
 
 
 def test_a_dask_local_cluster_gives_the_local_process_results(few_jobs):

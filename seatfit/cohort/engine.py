@@ -196,8 +196,10 @@ def run_jobs(job_specs: Sequence[JobSpec], *, jobs: int = 1, scheduler: str | No
              progress=None) -> list[FitResult | JobFailure]:
     """Run the jobs; one FitResult or JobFailure per job, in the order of ``job_specs``.
 
-    ``jobs``: local worker processes (1: in this process), or the number of workers of a
-    ``scheduler="local"`` Dask LocalCluster. ``scheduler``: None (local processes),
+    ``jobs``: local worker processes (1: in this process; more: the jobs run here until
+    the time of one shows that a pool would finish the rest sooner, see
+    :func:`_pool_pays`), or the number of workers of a ``scheduler="local"`` Dask
+    LocalCluster. ``scheduler``: None (local processes),
     "local" or a Dask scheduler address. ``progress``: see ``_progress``.
     """
     specs = list(job_specs)
@@ -209,15 +211,29 @@ def run_jobs(job_specs: Sequence[JobSpec], *, jobs: int = 1, scheduler: str | No
             return []
         if scheduler is not None:
             return _run_dask(specs, jobs, scheduler, update)
-        if jobs == 1:
-            out = []
-            for spec in specs:
-                out.append(run_job(spec))
-                update(out[-1])
-            return out
-        return _run_processes(specs, jobs, update)
+        out = []
+        for spec in specs:
+            t0 = time.perf_counter()
+            out.append(run_job(spec))
+            update(out[-1])
+            left = specs[len(out):]
+            if jobs > 1 and left and _pool_pays(time.perf_counter() - t0, len(left), jobs):
+                return out + _run_processes(left, jobs, update)
+        return out
     finally:
         close()
+
+
+POOL_START_S = 3.0      # starting worker processes with seatfit loaded (measured 2-4 s here)
+
+
+def _pool_pays(job_s: float, left: int, jobs: int) -> bool:
+    """Whether ``jobs`` workers would finish ``left`` jobs of about ``job_s`` seconds
+    sooner than this process, counting their start-up: ``left job_s (1 - 1/w) >
+    POOL_START_S`` for w = min(jobs, left) workers. The jobs run here until it does (a
+    short study never waits for a pool; the first job times the others)."""
+    workers = min(jobs, left)
+    return left * job_s * (1.0 - 1.0 / workers) > POOL_START_S
 
 
 def _mp_context():
