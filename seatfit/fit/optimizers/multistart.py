@@ -13,8 +13,8 @@ from many starts and says how sure it is of the best one:
    half of each block (``near_start``) is placed within ``near_width`` (one decade) of
    the config start, the study's prior, the other half in the whole box.
 2. Every start of a round runs at once (:func:`.batched_lm.solve`): an iteration of all
-   of them, their trial points and the forward-difference neighbours of each, is ONE
-   batched model call.
+   of them is two batched model calls, their trial points and then the
+   forward-difference neighbours of the accepted ones.
 3. After each round the best value so far is the candidate minimum; ``hits`` counts the
    starts that ended within ``hit_rtol`` (relative) of it. The search stops when
    ``hits >= min_hits`` (independent starts agreeing on the same lowest value) and the
