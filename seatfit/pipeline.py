@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -257,18 +258,24 @@ def read_fits(store: Path) -> dict[str, "FitResult"]:
     return {fid: result_from_tree(t) for fid, t in sorted(tree.items()) if fid != "_attrs"}
 
 
+CANDIDATE_RUN = re.compile(r"diagnose-\d+-\d+")     # a diagnosis's candidate fits
+
+
 def _baseline(fits: dict, fit_id: str | None, store: Path, primary: set[str]) -> list:
     """The fits of one run (same batch, model, effects and targets) as the chosen fit.
 
     Without ``fit_id``: the latest run's fits of the ``primary`` targets (the config's
     first target set: with fit.target_sets, the joint fit the others follow), else of
-    the latest fit's targets.
+    the latest fit's targets. A diagnosis's candidate runs (``diagnose-NNN-K``) are never
+    a default baseline (its refitted baseline, ``diagnose-NNN-baseline``, may be): a
+    second ``diagnose`` judges the same baseline as the first, and gives its answer.
     """
     if fit_id is not None and fit_id not in fits:
         raise StoreError(f"{store}: no fit '{fit_id}'; fits: {', '.join(fits) or 'none'}")
     runs = _runs(store, fits)
     if fit_id is None:
-        in_run = [fid for fid in fits if runs[fid] == runs[list(fits)[-1]]]
+        own = [fid for fid in fits if not CANDIDATE_RUN.fullmatch(runs[fid])] or list(fits)
+        in_run = [fid for fid in own if runs[fid] == runs[own[-1]]]
         fit_id = ([fid for fid in in_run if set(fits[fid].gof) == primary] or in_run)[-1]
     chosen = fits[fit_id]
     return [f for fid, f in fits.items() if runs[fid] == runs[fit_id]

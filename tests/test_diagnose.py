@@ -166,6 +166,22 @@ def test_the_default_baseline_is_the_latest_run_of_the_first_target_set(tmp_path
     assert pick("002", {"leg"}) == ["001", "002"]           # --fit: that fit's run and set
 
 
+def test_a_second_diagnosis_judges_the_baseline_the_first_one_did(tmp_path):
+    """After a diagnosis stored its refitted baseline and its candidates' fits, the default
+    baseline is that refit, never a candidate run (diagnose run twice gives one answer)."""
+    store = tmp_path / "s.h5"
+    runs = {"001": "a", "002": "a", "003": "diagnose-003-baseline",
+            "004": "diagnose-003-baseline", "005": "diagnose-003-0", "006": "diagnose-003-0",
+            "007": "diagnose-003-1", "008": "diagnose-003-1"}
+    with h5py.File(store, "w") as f:
+        for fid, run in runs.items():
+            f.create_group(f"fits/{fid}").attrs["run"] = run
+    fits = {fid: SimpleNamespace(gof=dict.fromkeys(["am"]), model="m",
+                                 effects=() if int(fid) < 5 else ("x",)) for fid in runs}
+    chosen = pipeline._baseline(fits, None, store, {"am"})
+    assert [fid for fid, fit in fits.items() if any(fit is b for b in chosen)] == ["003", "004"]
+
+
 def test_a_config_that_cannot_be_written_leaves_the_store_as_it_was(study):
     """--write-config is written inside the store's transaction: when it fails (here its
     folder is a file), diagnose exits 1 with one line and the store keeps its bytes."""
