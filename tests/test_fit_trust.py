@@ -96,7 +96,7 @@ def test_multistart_is_the_default_optimizer():
 @pytest.mark.parametrize("bad, message", [
     ({"round_size": 6}, "must be a power of 2"),
     ({"max_starts": 0}, "must be an integer >= 1"),
-    ({"near_start": 1.5}, "near_start must be a number from 0 to 1"),
+    ({"near_start": 1.5}, r"near_start=1.5 must lie in \[0, 1\]"),
     ({"max_nfev": 100}, "unknown option 'max_nfev'"),
 ])
 def test_multistart_options_are_checked(bad, message):

@@ -189,6 +189,20 @@ def test_singular_mass_falls_back_to_solve():
         model.frf(freq, p, method="modal")
 
 
+def test_a_coordinate_with_nothing_raises_alone_or_is_nan_in_a_batch():
+    """m3 = k3 = c3 = 0 leaves y3 with no mass, stiffness or damping: frf raises; an
+    optimiser's evaluator gives that set NaN and the other set its own response."""
+    model = build("lateral-3dof-B")
+    freq = np.linspace(0.5, 10, 20)
+    empty = {"m3": 0.0, "k3": 0.0, "c3": 0.0}
+    with pytest.raises(ModelError, match="singular"):
+        model.frf(freq, empty)
+    sets = np.array([model.param_array(empty)[0][0], model.param_array(None)[0][0]])
+    out = model.evaluator(freq, ["apparent_mass"], singular="nan")(sets)["apparent_mass"]
+    assert np.all(np.isnan(out[0]))
+    np.testing.assert_allclose(out[1], model.frf(freq)["apparent_mass"], rtol=1e-12)
+
+
 def test_frf_rejects_bad_input():
     model = build("lateral-3dof-B")
     with pytest.raises(ModelError, match="freq_hz"):

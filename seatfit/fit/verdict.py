@@ -170,7 +170,7 @@ def optimality(problem, x: np.ndarray, rel_step: float = 1e-7) -> float:
     trial = np.clip(u + STEP_FRACTIONS[:, None] * delta, lo_u, hi_u)
     R = np.asarray(problem.residuals(to_x(trial)), dtype=float)
     with np.errstate(invalid="ignore", over="ignore"):
-        lowest = np.nanmin(np.where(np.isfinite(R).all(axis=1), np.sum(R ** 2, axis=1), np.inf))
+        lowest = np.where(np.isfinite(R).all(axis=1), np.sum(R ** 2, axis=1), np.inf).min()
     return float(max(0.0, (ssr - lowest) / ssr))
 
 

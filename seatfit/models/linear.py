@@ -307,7 +307,8 @@ class FrfEvaluator:
             bad = np.flatnonzero(np.isnan(values).any(axis=(1, 2)))
             if bad.size:
                 raise ModelError("the dynamic stiffness K + jwC - w^2 M is singular at some "
-                                 "frequency: a coordinate has no mass, stiffness or damping "
+                                 "frequency: a coordinate has no mass, stiffness or damping, "
+                                 "or an undamped resonance falls on a frequency line "
                                  f"(parameter sets {bad.tolist()})")
         values += dvec[:, :, None]
         result = {}

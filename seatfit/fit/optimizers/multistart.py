@@ -48,6 +48,7 @@ from seatfit.fit.optimizers.base import (
     check_rng,
     boolean,
     positive_float,
+    probability,
     positive_int,
 )
 from seatfit.fit.optimizers.coordinates import BoxCoordinates
@@ -61,16 +62,6 @@ def _power_of_two(key, v):
     if v & (v - 1):
         raise FitError(f"{key}={v} must be a power of 2 (1, 2, 4, 8, 16, ...): it keeps the "
                        "Sobol sequence balanced")
-    return v
-
-
-def _share(key, v):
-    try:
-        v = float(v)
-    except (TypeError, ValueError):
-        v = -1.0
-    if not 0.0 <= v <= 1.0:
-        raise FitError(f"{key} must be a number from 0 to 1")
     return v
 
 
@@ -88,7 +79,7 @@ OPTIONS = {
     "xtol": Option(1e-10, positive_float, "a start ends when its step is below this in every box coordinate"),
     "gtol": Option(1e-10, positive_float, "a start ends when its largest free gradient component is at most this times its sum of squares"),
     "diff_step": Option(1e-7, positive_float, "forward-difference step, box coordinates"),
-    "near_start": Option(0.5, _share, "share of each round's Sobol starts placed in the config start's neighbourhood"),
+    "near_start": Option(0.5, probability, "share of each round's Sobol starts placed in the config start's neighbourhood"),
     "near_width": Option(0.25, positive_float, "half-width of that neighbourhood, box coordinates (0.25: one decade of a [0, hi] parameter)"),
     "include_start": Option(True, boolean, "the config start is the first start (false: Sobol starts only)"),
 }
@@ -173,8 +164,8 @@ def unexplored(minima: list[float], unresolved: int, rtol: float, atol: float = 
 
 
 def _place(points: np.ndarray, u_start: np.ndarray, opts: dict) -> np.ndarray:
-    """Sobol points of the unit box -> starts: every other point (a share ``near_start``
-    of the round) into the config start's neighbourhood, ``u_start +- near_width`` (box
+    """Sobol points of the unit box -> starts: the first ``near_start`` share of them into
+    the config start's neighbourhood, ``u_start +- near_width`` (box
     coordinates: 0.25 is one decade of a [0, hi] parameter, clipped to the box), the
     others left where they fall in the whole box. The config start is the study's prior
     (published or catalog values): a body's parameters rarely lie decades from it, and
