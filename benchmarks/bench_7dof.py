@@ -77,7 +77,7 @@ def fit(model, data, outputs):
     r = run_fit(problem, optimizer="hom", options={}, seed=1, rng=np.random.default_rng(1),
                 unit="bench")
     wall = time.perf_counter() - t0
-    worst = max(abs(r.params[n]["value"] / TRUTH[n] - 1) for n in KEY)
+    worst = max(abs(r.params[n].value / TRUTH[n] - 1) for n in KEY)
     x = np.array([TRUTH[n] for n in problem.names])
     floor = float(problem.objective(x[None, :])[0])
     return problem, r, wall, (worst, floor)

@@ -7,7 +7,7 @@ compare the ratios, not the seconds):
 
 1. One objective call of the eight-quantity problem (two grids: 0.25-15 Hz and
    1.5-15 Hz at 0.25 Hz), ms: one model evaluation on the union of the grids against
-   one per grid (``FitProblem(union_grids=False)``, the path before), and against the
+   one per grid (``outcomes.PerGridProblem``, the path before), and against the
    code of commit OVERHEAD_BEFORE (bench_models.code_before: per-call validation of the
    targets, assembly and output terms built per call) on the same union grid.
 2. Box's Complex method (Liu & Qiu's re-centring, at most 3 rounds), seed 1, from Table 2
@@ -42,6 +42,7 @@ sys.path.insert(0, str(HERE))
 
 from bench_models import OVERHEAD_BEFORE, code_before, module_at, ms_per_call  # noqa: E402
 from bench_simulate import BEFORE, best_of, simulate_before             # noqa: E402
+from outcomes import PerGridProblem                                     # noqa: E402
 from seatfit.fit.optimizers import complex_box                         # noqa: E402
 from seatfit.fit.problem import FitProblem, Measured, parameter_set     # noqa: E402
 from seatfit.models.mechanism import build                              # noqa: E402
@@ -56,6 +57,7 @@ TRUTH = dict(TABLE2, ktz=86423.0, kmz=18873.0, kfz=64537.0, kv=27216.0, ktx=2321
 FIT_TARGET_S = 30.0
 SIM_TARGET_S = 0.5
 BEFORE_FIT = {"union_grids": False, "trials_per_call": 1}   # the evaluation before
+# (union_grids=False: benchmarks/outcomes.PerGridProblem)
 LINEARISATION_BEFORE = "75fd5c2"    # statistical linearisation one spring at a time
 
 
@@ -69,8 +71,11 @@ def linearisation_before():
 
 
 def make_problem(free, union_grids=True, code=(build, FitProblem)):
-    """The eight-quantity problem at TRUTH; ``code`` = (build, FitProblem) of the code to time."""
-    return problem(TRUTH, free, *code, union_grids=union_grids)
+    """The eight-quantity problem at TRUTH; ``code`` = (build, FitProblem) of the code to
+    time; ``union_grids=False``: one model evaluation per grid (PerGridProblem)."""
+    if not union_grids:
+        code = (code[0], PerGridProblem)
+    return problem(TRUTH, free, *code)
 
 
 def timed(fn):

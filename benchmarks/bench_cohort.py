@@ -32,7 +32,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "sample_data"))
 
 def main():
     import make_cohort_data as sample
-    from seatfit.cohort.engine import plan_jobs, run_jobs, same_results
+    from outcomes import same_results
+    from seatfit.cohort.engine import run_jobs
+    from seatfit.stages.fit import plan_jobs
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--subjects", type=int, default=14)
@@ -54,7 +56,7 @@ def main():
             t0 = time.perf_counter()
             out = call() if call else run_jobs(specs, **kw)
             timings[label] = time.perf_counter() - t0
-            # seconds spent inside run_fit, summed over the fits (FitResult.wall_s)
+            # seconds spent inside run_fit, summed over the fits (FitRecord.wall_s)
             inside[label] = sum(getattr(r, "wall_s", 0.0) for r in out)
             failed = [r for r in out if not hasattr(r, "params")]
             print(f"  {label:<28} {timings[label]:7.2f} s wall  (fits themselves "

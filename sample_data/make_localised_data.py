@@ -27,7 +27,8 @@ sys.path.insert(0, str(HERE))
 import truth  # noqa: E402  (the constants the tests import too)
 
 from seatfit.simulate import random_excitation, simulate  # noqa: E402
-from seatfit.simulate.instruments import PlateSpec, plate_log, write_log  # noqa: E402
+from seatfit.io.logs import write_log  # noqa: E402
+from seatfit.simulate.instruments import PlateSpec, plate_log  # noqa: E402
 
 # plate channel -> model output whose numerator it records (force on the body, N)
 PLATES = {"Fz_it": "AMzzt", "Fz_mid": "AMzzm", "Fz_front": "AMzzf",

@@ -16,7 +16,7 @@ sys.path.insert(0, str(HERE))
 
 import truth  # noqa: E402  (the constants the tests import too)
 
-from seatfit.simulate.study import simulate_study  # noqa: E402
+from seatfit.stages.simulate import simulate_study  # noqa: E402
 
 
 def make_lateral(out: Path = HERE / "lateral"):

@@ -100,7 +100,7 @@ def fit(config, models, optimizer, seed, store, add_effects, jobs, scheduler, as
 def run(config, models, out, force, as_json, quiet):
     """Estimate, then fit: the whole pipeline from raw logs."""
     def check(spectra):         # a bad fit config fails before the store is written
-        pipeline.plan_fits(config, models, store=out, spectra=spectra)
+        pipeline.plan_jobs(config, models, store=out, spectra=spectra)
     summary = pipeline.estimate(config, out=out, force=force, argv=sys.argv, check=check)
     for warning in summary.pop("warnings"):
         click.echo(f"warning: {warning}", err=True)
@@ -129,30 +129,25 @@ def diagnose(config, fit_id, model, store, write_config, as_json, quiet):
     On an impact study: from the contact law, the effects (damping, hertz_exponent,
     two_phase) rung by rung, fitted to every participant's mean curve; the error ladder.
     """
-    from .impact.diagnose import format_diagnosis, is_impact_study, run_diagnose
-    if is_impact_study(config):
-        if fit_id is not None:
-            raise click.UsageError("--fit names a vibration fit; an impact study has none")
+    from .impact.search import format_diagnosis
 
-        def impact_progress(rung, i, n, spec):
-            if not (quiet or as_json):
-                click.echo(f"  rung {rung}, trying {i + 1}/{n}: {spec}", err=True)
-        out = run_diagnose(config, model=model, store=store, write_config=write_config,
-                           argv=sys.argv, progress=impact_progress)
+    def progress(*args):
+        if quiet or as_json:
+            return
+        if len(args) == 4:          # impact: (rung, i, n, spec)
+            rung, i, n, spec = args
+            click.echo(f"  rung {rung}, trying {i + 1}/{n}: {spec}", err=True)
+        else:                       # vibration: (i, n, candidate)
+            i, n, cand = args
+            click.echo(f"  trying {i + 1}/{n}: {cand.name} at {cand.at}", err=True)
+    out = pipeline.diagnose(config, fit_id=fit_id, model=model, store=store,
+                            write_config=write_config, argv=sys.argv, progress=progress)
+    if out.get("kind") == "impact":
         if not quiet or as_json:
             click.echo(json.dumps(out, indent=2) if as_json else format_diagnosis(out))
         if write_config and not (quiet or as_json):
             click.echo(f"wrote {write_config}")
         return
-    if model is not None:
-        raise click.UsageError("--model applies to impact studies only; a vibration diagnosis "
-                               "starts from the fit (--fit)")
-
-    def progress(i, n, cand):
-        if not (quiet or as_json):
-            click.echo(f"  trying {i + 1}/{n}: {cand.name} at {cand.at}", err=True)
-    out = pipeline.diagnose(config, fit_id=fit_id, store=store, write_config=write_config,
-                            argv=sys.argv, progress=progress)
     notes = out.pop("_notes")
     if as_json:
         click.echo(json.dumps(out, indent=2))

@@ -12,7 +12,7 @@ import traceback
 
 import click
 
-from .errors import SeatfitError
+from .errors import OptionError, SeatfitError
 
 
 def one_line_errors(fn):
@@ -23,6 +23,8 @@ def one_line_errors(fn):
     def wrapper(*args, verbose: bool, **kwargs):
         try:
             return fn(*args, **kwargs)
+        except OptionError as exc:
+            raise click.UsageError(str(exc)) from None
         except SeatfitError as exc:
             if verbose:
                 traceback.print_exc()

@@ -36,7 +36,7 @@ def impact_command(config, laws, fitted, store, figures, top, force, as_json, qu
     prints the model-comparison table (mean ± SD across participants, %) and the
     strongest Pearson correlations of the errors with participant characteristics.
     """
-    from .impact.stage import run_impact       # numpy/scipy only when the command runs
+    from .stages.impact import run_impact       # numpy/scipy only when the command runs
     out = run_impact(config, store=store, laws=laws, fitted=fitted, figures=figures, force=force,
                      argv=sys.argv)
     if as_json:

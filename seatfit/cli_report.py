@@ -11,7 +11,7 @@ import json
 import click
 
 from .cli_common import stage_command
-from .report.stage import FORMATS, report
+from .stages.report import FORMATS, report
 
 
 def _parse_formats(ctx, param, value):

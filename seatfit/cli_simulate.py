@@ -1,6 +1,6 @@
 """``seatfit simulate``: synthetic raw logs and a study config from a model.
 
-Thin: parse options, call :func:`seatfit.simulate.study.simulate_study`, print. Problems
+Thin: parse options, call :func:`seatfit.stages.simulate.simulate_study`, print. Problems
 raise :class:`~seatfit.errors.SeatfitError` subclasses (``error: ...``, exit 1).
 """
 
@@ -16,7 +16,7 @@ from seatfit.models.spec import load_model
 from seatfit.effects import apply_effects, parse_effect
 from seatfit.simulate.modify import parse_set
 from seatfit.simulate.signals import SimulationError
-from seatfit.simulate.study import relative_model_path, simulate_study
+from seatfit.stages.simulate import relative_model_path, simulate_study
 
 
 def _numbers(text: str, what: str, count: int | None = None) -> list[float]:

@@ -502,7 +502,6 @@ def _impact(c: _Collector, raw) -> ImpactSection:
     raw = c.mapping("impact", raw)
     c.unknown_keys("impact", raw, IMPACT_KEYS)
     d = ImpactSection()
-    from .models.impact import EFFECTS, law_names   # light: numpy and yaml only
 
     def names(key, value, default):
         if value is None:
@@ -514,23 +513,10 @@ def _impact(c: _Collector, raw) -> ImpactSection:
             return default
         return tuple(value)
 
+    # the names themselves are the laws' business: checked by the impact stages
+    # (seatfit.models.impact.law_spec_problems) before any work
     laws = names("laws", raw.get("laws"), d.laws)
     effects = names("effects", raw.get("effects") or None, ())
-    known = [n.removeprefix("impact-") for n in law_names()]
-    for i, spec in enumerate(laws):
-        base_law, *chain = spec.split("+")
-        short = base_law.removeprefix("impact-")
-        if short not in known:
-            c.add(f"impact.laws[{i}]", f"unknown impact law '{base_law}'{closest(short, known)}; "
-                                       f"valid: {', '.join(known)}")
-        for e in chain:
-            if e not in EFFECTS:
-                c.add(f"impact.laws[{i}]", f"unknown impact effect '{e}'{closest(e, EFFECTS)}; "
-                                           f"valid: {', '.join(EFFECTS)}")
-    for i, e in enumerate(effects):
-        if e not in EFFECTS:
-            c.add(f"impact.effects[{i}]", f"unknown impact effect '{e}'{closest(e, EFFECTS)}; "
-                                          f"valid: {', '.join(EFFECTS)}")
     fit = c.typed("impact.fit", raw.get("fit", d.fit), bool)
     optimizer = c.typed("impact.optimizer", raw.get("optimizer", d.optimizer), str)
     seed = c.typed("impact.seed", raw.get("seed", d.seed), int)
@@ -633,6 +619,15 @@ def _fit(c: _Collector, raw, estimate: EstimateSpec) -> FitSection:
                       dict(c.mapping("fit.options", raw.get("options") or {})),
                       seed if seed is not None else 1, per or "session", tuple(map(str, models)),
                       defaults.compare_default if compare is None else compare)
+
+
+def derived_config(cfg: StudyConfig, path: Path, store: Path, header: str, edit) -> str:
+    """The YAML text of a new study config at ``path`` made from ``cfg``: its files
+    re-rooted (:func:`rerooted`), output ``store``, ``edit(raw)`` applied to the raw data,
+    and the one-line comment ``header`` on top."""
+    raw = rerooted(cfg, path, store)
+    edit(raw)
+    return f"# {cfg.study}: {header}\n" + yaml.safe_dump(raw, sort_keys=False)
 
 
 def rerooted(cfg: StudyConfig, path: Path, store: Path | None = None) -> dict:

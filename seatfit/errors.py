@@ -27,3 +27,8 @@ class ModelError(SeatfitError, ValueError):
 
 class FitError(SeatfitError, ValueError):
     """A fit is misconfigured or cannot proceed."""
+
+
+class OptionError(SeatfitError, ValueError):
+    """A command-line option that does not apply to this study; the CLI shows it as a
+    usage error (exit 2)."""

@@ -53,7 +53,7 @@ def synthetic_fit(noise: float, mode: str):
 
 
 def relative_errors(result):
-    return {n: result.params[n]["value"] / v - 1 for n, v in TRUTH.items()}
+    return {n: result.params[n].value / v - 1 for n, v in TRUTH.items()}
 
 
 def test_truth_is_inside_the_bounds_and_not_the_defaults():

@@ -9,22 +9,25 @@ import numpy as np
 import pytest
 
 from seatfit.cohort import stats
-from seatfit.cohort.engine import (JobFailure, fit_jobs_from_config, plan_jobs, read_spectra,
-                                   run_jobs, same_results)
+from seatfit.cohort.engine import JobFailure, run_jobs
+from seatfit.stages.fit import plan_jobs, run_fits
+from seatfit.stages.records import read_spectra
 from seatfit.errors import ConfigError, FitError
-from seatfit.fit.runner import FitResult
+from seatfit.fit.record import FitRecord
 from seatfit.models.mechanism import build
 from seatfit.models.spec import load_model
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "sample_data"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 import make_cohort_data as sample  # noqa: E402
+from outcomes import same_results  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def cohort(tmp_path_factory):
     """The sample cohort (trend in k1, one planted outlier), fitted in this process."""
     path, truth = sample.make_cohort(tmp_path_factory.mktemp("cohort"))
-    run = fit_jobs_from_config(path)
+    run = run_fits(path)
     assert not run.failures, run.failure_message()
     return run, read_spectra(run.store), truth
 
@@ -33,7 +36,7 @@ def cohort(tmp_path_factory):
 def control(tmp_path_factory):
     """The same cohort without the trend and without the outlier."""
     path, truth = sample.make_cohort(tmp_path_factory.mktemp("control"), trend=0.0, outlier=None)
-    run = fit_jobs_from_config(path)
+    run = run_fits(path)
     assert not run.failures, run.failure_message()
     return run, read_spectra(run.store), truth
 
@@ -118,7 +121,7 @@ def test_per_magnitude_tables_are_mean_sd_and_cv_across_subjects(cohort):
 def test_across_vs_mean_compares_averaged_fits_with_the_fit_of_the_mean(tmp_path, cohort):
     run, _, _ = cohort
     path, _ = sample.make_cohort(tmp_path, fit={"per": "mean"})
-    mean_run = fit_jobs_from_config(path)
+    mean_run = run_fits(path)
     assert [s.unit for s in mean_run.specs] == ["mean-0.3", "mean-0.98", "mean-1.92"]
     assert all(len(s.sessions) == 12 for s in mean_run.specs)
     table = stats.across_vs_mean(rows_of(run), mean_run.results, exclude=["s07-e2"])
@@ -182,7 +185,7 @@ def test_a_failed_session_is_reported_by_name_and_the_others_land(few_jobs, coho
     specs, serial = few_jobs
     assert isinstance(serial[3], JobFailure) and serial[3].unit == specs[3].unit == "s02-e1"
     assert "s02-e1" in str(serial[3]) and serial[3].message
-    assert all(isinstance(r, FitResult) for k, r in enumerate(serial) if k != 3)
+    assert all(isinstance(r, FitRecord) for k, r in enumerate(serial) if k != 3)
     assert [r.unit for r in serial] == [s.unit for s in specs]
     # the jobs that did not fail are the cohort run's own fits, bit for bit
     run, _, _ = cohort
@@ -265,8 +268,8 @@ def _config_with(run, folder, **sections):
 def cohort_report(cohort, tmp_path_factory):
     """The cohort's per-session fits written to its store, plus per: mean fits of the
     same model, and the Markdown report with a stiffness-reduction case."""
-    from seatfit.pipeline import fit, write_run
-    from seatfit.report.stage import report
+    from seatfit.stages.fit import fit, write_run
+    from seatfit.stages.report import report
     from test_report_helpers import md_tables
     run, _, truth = cohort
     write_run(run)
@@ -334,7 +337,7 @@ def test_the_report_shows_the_stiffness_reduction_case(cohort_report):
 
 
 def test_excluding_outliers_marks_them_and_leaves_them_out_of_the_statistics(cohort_report, tmp_path):
-    from seatfit.report.stage import report
+    from seatfit.stages.report import report
     from test_report_helpers import md_tables
     run, outlier = cohort_report["run"], cohort_report["truth"]["outlier"]
     path = _config_with(run, tmp_path, report={"formats": ["md"], "fit_sections": False,
@@ -353,7 +356,7 @@ def test_excluding_outliers_marks_them_and_leaves_them_out_of_the_statistics(coh
 
 
 def test_bad_cohort_options_are_one_line_errors(cohort_report, tmp_path):
-    from seatfit.report.stage import report
+    from seatfit.stages.report import report
     run = cohort_report["run"]
     for cohort, message in (({"exclude_outlier": True}, "report.cohort.exclude_outlier: unknown key"),
                             ({"quantity": "amm"}, "report.cohort.quantity: 'amm'"),

@@ -21,6 +21,7 @@ from seatfit.io.store import transaction, write_tree
 from seatfit.models.mechanism import build
 from seatfit.models.spec import load_model
 from seatfit.spectral.frf import FRF
+from seatfit.stages.diagnose import _baseline
 
 FREQ = np.arange(2, 81) * 0.125
 MAGNITUDES = (0.3, 0.98, 1.92)
@@ -154,11 +155,11 @@ def test_the_default_baseline_is_the_latest_run_of_the_first_target_set(tmp_path
     with h5py.File(store, "w") as f:
         for fid, (run, _) in runs.items():
             f.create_group(f"fits/{fid}").attrs["run"] = run
-    fits = {fid: SimpleNamespace(gof=dict.fromkeys(gof), model="m", effects=())
-            for fid, (_, gof) in runs.items()}
+    fits = {fid: SimpleNamespace(gof=dict.fromkeys(gof), model="m", effects=(), run=run)
+            for fid, (run, gof) in runs.items()}
 
     def pick(fit_id, primary):
-        chosen = pipeline._baseline(fits, fit_id, store, primary)
+        chosen = _baseline(fits, fit_id, store, primary)
         return [fid for fid, fit in fits.items() if any(fit is b for b in chosen)]
 
     assert pick(None, {"head", "leg"}) == ["004"]           # latest run, its joint fits
@@ -176,9 +177,10 @@ def test_a_second_diagnosis_judges_the_baseline_the_first_one_did(tmp_path):
     with h5py.File(store, "w") as f:
         for fid, run in runs.items():
             f.create_group(f"fits/{fid}").attrs["run"] = run
-    fits = {fid: SimpleNamespace(gof=dict.fromkeys(["am"]), model="m",
-                                 effects=() if int(fid) < 5 else ("x",)) for fid in runs}
-    chosen = pipeline._baseline(fits, None, store, {"am"})
+    fits = {fid: SimpleNamespace(gof=dict.fromkeys(["am"]), model="m", run=run,
+                                 effects=() if int(fid) < 5 else ("x",))
+            for fid, run in runs.items()}
+    chosen = _baseline(fits, None, store, {"am"})
     assert [fid for fid, fit in fits.items() if any(fit is b for b in chosen)] == ["003", "004"]
 
 

@@ -61,7 +61,7 @@ def test_noise_free_data_recover_every_parameter_within_one_percent(optimizer):
         assert result.value < 0.05 * problem.objective(problem.x0[None])[0]
         return
     for name, truth in TRUTH.items():
-        assert result.params[name]["value"] == pytest.approx(truth, rel=0.01), name
+        assert result.params[name].value == pytest.approx(truth, rel=0.01), name
 
 
 def test_noisy_data_recover_the_truth_within_three_standard_errors():
@@ -74,8 +74,8 @@ def test_noisy_data_recover_the_truth_within_three_standard_errors():
     deviations = []
     for name, truth in TRUTH.items():
         p = result.params[name]
-        assert np.isfinite(p["stderr"]) and p["stderr"] > 0
-        deviations.append(abs(p["value"] - truth) / p["stderr"])
+        assert np.isfinite(p.stderr) and p.stderr > 0
+        deviations.append(abs(p.value - truth) / p.stderr)
     assert max(deviations) < 3.0, deviations
     # the standard errors mean something: not all deviations are tiny
     assert max(deviations) > 0.1
@@ -90,7 +90,7 @@ def test_modulus_objective_ignores_the_phase_and_complex_does_not():
                        seed=1, rng=np.random.default_rng(1), unit="s1")
     assert modulus.value < 1e-8
     for name, truth in TRUTH.items():
-        assert modulus.params[name]["value"] == pytest.approx(truth, rel=0.01), name
+        assert modulus.params[name].value == pytest.approx(truth, rel=0.01), name
     assert complex_.value > 1.0
     assert modulus.gof["am"]["s1"]["epsilon"] > 0.999
 

@@ -6,6 +6,8 @@ Gaussian noise of random error 1 % (independent lines); a resonance the fitted
 model lacks (an attached mass on the base) for the fit that must not reach the floor.
 """
 
+from dataclasses import replace
+
 import h5py
 import numpy as np
 import pytest
@@ -14,7 +16,8 @@ from seatfit.effects import apply_effects, parse_effect
 from seatfit.fit import optimizers
 from seatfit.fit.printing import fit_report
 from seatfit.fit.problem import FitProblem, Measured, parameter_set
-from seatfit.fit.runner import result_from_tree, result_tree, run_fit, summary
+from seatfit.fit.runner import run_fit
+from seatfit.stages.records import fit_from_tree, fit_tree
 from seatfit.io.store import read_tree, write_tree
 from seatfit.models.mechanism import build
 from seatfit.models.spec import load_model
@@ -66,8 +69,8 @@ def test_the_true_model_reaches_the_noise_floor():
     v = fit.verdict
     assert v.noise_floor == "reached" and v.converged and v.hits >= 3
     assert abs(v.chi2_ratio - 1.0) <= 3 * v.chi2_spread
-    assert summary(fit, "001")["verdict"]["noise_floor"] == "reached"
-    assert "noise floor reached" in fit_report(summary(fit, "001"))
+    assert replace(fit, fit_id="001").as_json()["verdict"]["noise_floor"] == "reached"
+    assert "noise floor reached" in fit_report(replace(fit, fit_id="001").as_json())
 
 
 def test_a_model_missing_a_resonance_says_so_in_the_store_the_json_and_the_report(tmp_path):
@@ -77,14 +80,14 @@ def test_a_model_missing_a_resonance_says_so_in_the_store_the_json_and_the_repor
     fit = _fit(noisy_frf(am(with_cushion, params), seed=6))
     v = fit.verdict
     assert v.noise_floor == "not reached" and v.chi2_ratio > 1 + 10 * v.chi2_spread
-    js = summary(fit, "001")["verdict"]
+    js = replace(fit, fit_id="001").as_json()["verdict"]
     assert js["noise_floor"] == "not reached" and "run `seatfit diagnose`" in js["line"]
-    assert "run `seatfit diagnose`" in fit_report(summary(fit, "001"))
+    assert "run `seatfit diagnose`" in fit_report(replace(fit, fit_id="001").as_json())
     with h5py.File(tmp_path / "s.h5", "w") as f:
-        write_tree(f.create_group("fit"), result_tree(fit, "001"))
+        write_tree(f.create_group("fit"), fit_tree(replace(fit, fit_id="001")))
     with h5py.File(tmp_path / "s.h5", "r") as f:
         assert f["fit"].attrs["noise_floor"] == "not reached"
-        back = result_from_tree(read_tree(f["fit"]))
+        back = fit_from_tree("001", read_tree(f["fit"]))
     assert back.verdict == v
 
 
@@ -134,7 +137,7 @@ def test_a_seed_method_worse_than_the_default_is_named_in_the_verdict():
     v = fit.verdict
     assert v.fit_value == pytest.approx(fit.value) and v.default_value < 0.2 * fit.value
     assert v.worse_than_default and "stopped in a worse basin" in v.line
-    assert "stopped in a worse basin" in fit_report(summary(fit, "001"))
+    assert "stopped in a worse basin" in fit_report(replace(fit, fit_id="001").as_json())
     alone = run_fit(p, optimizer="gradient", options={}, seed=1, rng=np.random.default_rng(1),
                     unit="s1")
     assert alone.verdict.default_value is None and alone.value == fit.value

@@ -17,9 +17,9 @@ from click.testing import CliRunner
 
 from seatfit.cli import main
 from seatfit.config import load_config
-from seatfit.impact.diagnose import Cohort, fit_candidate, format_diagnosis
+from seatfit.impact.search import ImpactPanel, fit_candidate, format_diagnosis
 from seatfit.impact.fit import fit_law
-from seatfit.impact.stage import estimate_impacts, impact_quantity, read_participants
+from seatfit.stages.impact import estimate_impacts, impact_quantity, read_participants
 from seatfit.models.impact import load_law, participant_values
 from test_impact_report import impact_config
 
@@ -71,7 +71,7 @@ def test_the_batched_fit_matches_scipy_least_squares(diagnosed):
     ids = ("p03", "p41")
     corridors = estimate_impacts(cfg, ids)
     people = read_participants(impact_quantity(cfg).impact.participants)
-    cohort = Cohort(ids, tuple(corridors.values()), tuple(people[p] for p in ids))
+    cohort = ImpactPanel(ids, tuple(corridors.values()), tuple(people[p] for p in ids))
     law = load_law("MS")
     rung = fit_candidate("MS", law, "start", "MS", cohort, None)
     for i, pid in enumerate(ids):

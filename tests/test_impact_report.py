@@ -16,9 +16,9 @@ from click.testing import CliRunner
 
 from conftest import shipped_config, write_config
 from seatfit.cli_report import report_command
-from seatfit.impact.stage import run_impact
+from seatfit.stages.impact import run_impact
 from seatfit.io.store import transaction
-from seatfit.report.stage import report
+from seatfit.stages.report import report
 from test_report_helpers import as_float, axes_groups, md_tables, svg_root, tick_map, to_data
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -14,7 +14,8 @@ from seatfit.cli_impact import impact_command
 from seatfit.config import load_config
 from seatfit.errors import ConfigError
 from seatfit.impact.segment import corridor
-from seatfit.impact.stage import estimate_impacts, resolve_laws, run_impact
+from seatfit.models.impact import resolve_laws
+from seatfit.stages.impact import check_laws, estimate_impacts, run_impact
 from seatfit.io.store import read_group, transaction, write_tree
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -72,7 +73,7 @@ def test_sample_config_lists_every_trial():
 ])
 def test_bad_impact_config_is_one_line_config_error(tmp_path, changes, match):
     with pytest.raises(ConfigError, match=match) as exc:
-        load_config(_config(tmp_path, **changes))
+        check_laws(load_config(_config(tmp_path, **changes)))
     assert "\n" not in str(exc.value)
 
 

@@ -19,7 +19,7 @@ from click.testing import CliRunner
 from seatfit.cli_report import report_command
 from seatfit.models.mechanism import build
 from seatfit.models.spec import load_model
-from seatfit.report.stage import report
+from seatfit.stages.report import report
 from test_report_helpers import (as_float, axes_groups, build_study, md_tables, set_effects,
                                  stored_fit, stored_spectrum, svg_line, svg_root, tick_map,
                                  to_data)

@@ -13,7 +13,7 @@ import subprocess
 import pytest
 from matplotlib import image
 
-from seatfit.report.stage import report
+from seatfit.stages.report import report
 from test_report_helpers import build_study
 
 BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")

@@ -21,7 +21,7 @@ from seatfit.simulate import SimulationError, random_excitation, simulate, sine_
 from seatfit.effects import apply_effects, parse_effect
 from seatfit.errors import ConfigError
 from seatfit.simulate.state_space import DiscreteLTI
-from seatfit.simulate.study import simulate_study
+from seatfit.stages.simulate import simulate_study
 from seatfit.spectral.frf import estimate_frf
 
 # tolerances in one place

@@ -1,7 +1,8 @@
 """The fast paths of issue 7's speed work against their reference paths.
 
 * FitProblem: one model evaluation on the union of the targets' grids against one per
-  grid (``union_grids=False``), on the eight-quantity vertical-8dof-localised problem.
+  grid (``PerGridProblem``, benchmarks/outcomes.py), on the eight-quantity
+  vertical-8dof-localised problem.
 * Box's Complex method: several trial points per call against one at a time (the same
   vertices, so the same result).
 * DiscreteLTI: a response to a subset of the inputs against the full input matrix with
@@ -17,6 +18,9 @@
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 import scipy.linalg
@@ -30,6 +34,9 @@ from seatfit.models.mechanism import _Derivation, build
 from seatfit.simulate.response import _Anderson
 from seatfit.simulate.state_space import DiscreteLTI
 from seatfit.spectral.frf import FRF
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+from outcomes import PerGridProblem  # noqa: E402
 
 from test_8dof_recovery import F_CROSS, F_VERTICAL, TABLE2, TRUTH
 
@@ -45,7 +52,7 @@ def eight_quantities():
                                  FRF(f, model.frf(f, TRUTH, outputs=[o])[o], "kg")))
     ps = parameter_set(model, bounds={n: (v / 8, v * 8) for n, v in TABLE2.items()})
     union = FitProblem(model, ps, measured, "modphase")
-    per_grid = FitProblem(model, ps, measured, "modphase", union_grids=False)
+    per_grid = PerGridProblem(model, ps, measured, "modphase")
     return union, per_grid
 
 

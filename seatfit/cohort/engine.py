@@ -7,7 +7,7 @@ and the FitProblem itself (``models.mechanism.build`` caches derivations per pro
 compiled sympy functions do not pickle), so nothing heavy crosses a process boundary.
 
 Job ``i`` always draws from ``np.random.default_rng(np.random.SeedSequence(seed,
-spawn_key=(i,)))``, exactly as ``pipeline.fit`` does, so the results are bit-identical
+spawn_key=(i,)))``, exactly as the fit stage (``seatfit.stages.fit``) numbers them, so the results are bit-identical
 whether they run in this process, in N local processes or on a Dask cluster. Results come
 back in job order whatever order they finish in. A job that raises comes back as a
 :class:`JobFailure` naming its unit; the other jobs still run.
@@ -38,17 +38,14 @@ from typing import Sequence
 
 import numpy as np
 
-from ..config import StudyConfig, load_config, parse_config
+from ..config import StudyConfig, parse_config
 from ..errors import ConfigError, FitError, SeatfitError
-from ..effects import apply_effects, parse_effect
-from ..fit import optimizers
-from ..fit.optimizers.base import check_options
-from ..fit.plan import model_names, plan, target_sets
-from ..fit.runner import FitResult, run_fit
-from ..io.store import read_group
+from ..effects import apply_effects
+from ..fit.plan import plan
+from ..fit.record import FitRecord
+from ..fit.runner import run_fit
 from ..models.mechanism import build
 from ..models.spec import load_model
-from ..spectral.frf import FRF, frfs_from_tree
 
 # one BLAS/OpenMP thread per worker process: N workers on N cores scale
 BLAS_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
@@ -114,7 +111,8 @@ def _config(path: str, text: str) -> StudyConfig:
     return cfg
 
 
-def _model(name: str, effects: tuple[dict, ...]):
+def model_for(name: str, effects: tuple[dict, ...]):
+    """The built model of catalog ``name`` with ``effects``, cached per process."""
     key = (name, json.dumps(list(effects), sort_keys=True, default=str))
     model = _MODELS.get(key)
     if model is None:
@@ -122,11 +120,11 @@ def _model(name: str, effects: tuple[dict, ...]):
     return model
 
 
-def run_job(spec: JobSpec) -> FitResult | JobFailure:
+def run_job(spec: JobSpec) -> FitRecord | JobFailure:
     """Rebuild the problem of one job and fit it; any exception becomes a JobFailure."""
     try:
         cfg = _config(spec.config_path, spec.config_text)
-        model = _model(spec.model, spec.effects)
+        model = model_for(spec.model, spec.effects)
         wanted = set(spec.sessions)
         sessions = [s for s in cfg.sessions if s.id in wanted]
         problems = dict(plan(cfg, spec.spectra, model, sessions=sessions,
@@ -193,8 +191,8 @@ def _progress(progress, total: int):
 
 
 def run_jobs(job_specs: Sequence[JobSpec], *, jobs: int = 1, scheduler: str | None = None,
-             progress=None) -> list[FitResult | JobFailure]:
-    """Run the jobs; one FitResult or JobFailure per job, in the order of ``job_specs``.
+             progress=None) -> list[FitRecord | JobFailure]:
+    """Run the jobs; one FitRecord or JobFailure per job, in the order of ``job_specs``.
 
     ``jobs``: local worker processes (1: in this process; more: the jobs run here until
     the time of one shows that a pool would finish the rest sooner, see
@@ -249,7 +247,7 @@ def _mp_context():
 
 
 def _collect(finished, index_of, specs, update) -> list:
-    """Each finished future's FitResult (or a JobFailure) in its job's place."""
+    """Each finished future's FitRecord (or a JobFailure) in its job's place."""
     results: list = [None] * len(specs)
     for fut in finished:
         k = index_of(fut)
@@ -309,118 +307,3 @@ def _run_dask(specs, jobs, scheduler, update):
         where = {f.key: k for k, f in enumerate(futures)}
         return _collect(distributed.as_completed(futures), lambda f: where[f.key], specs,
                         update)
-
-
-# --- from a config to jobs -------------------------------------------------------------
-
-def read_spectra(store: str | Path) -> dict[str, dict[str, FRF]]:
-    """/spectra of a store as {session: {quantity: FRF}} (as ``pipeline.read_spectra``)."""
-    tree = read_group(Path(store), "spectra", "has no spectra; run 'seatfit estimate' first")
-    return frfs_from_tree(tree)
-
-
-@dataclass
-class CohortRun:
-    """The jobs of one ``seatfit fit`` run and what came back, in job order."""
-
-    cfg: StudyConfig
-    store: Path
-    seed: int
-    optimizer: str
-    effects: list
-    specs: list[JobSpec]
-    outcomes: list = field(default_factory=list)       # FitResult | JobFailure per spec
-
-    @property
-    def results(self) -> list[FitResult]:
-        return [r for r in self.outcomes if isinstance(r, FitResult)]
-
-    @property
-    def failures(self) -> list[JobFailure]:
-        return [r for r in self.outcomes if isinstance(r, JobFailure)]
-
-    def failure_message(self) -> str:
-        """One line naming every failed unit, or ''."""
-        if not self.failures:
-            return ""
-        n = len(self.failures)
-        return (f"{n} of {len(self.outcomes)} fit{'s' if len(self.outcomes) > 1 else ''} "
-                f"failed: " + "; ".join(str(f) for f in self.failures))
-
-
-def plan_jobs(config_path: str | Path, models: str | None = None, optimizer: str | None = None,
-              seed: int | None = None, store: str | Path | None = None,
-              add_effects: tuple[str, ...] = (), spectra: dict | None = None) -> CohortRun:
-    """The job specs of ``seatfit fit``: every target set x model x fit unit, in
-    pipeline.fit's order (so job i has pipeline.fit's random stream i).
-
-    Everything that can fail on the config (unknown optimiser, option, model, target)
-    fails here, before any work. ``fit.options`` belong to the config's optimiser: an
-    ``optimizer`` other than the config's runs with its own defaults.
-    """
-    cfg = load_config(config_path)
-    store = Path(store) if store is not None else cfg.output
-    spectra = read_spectra(store) if spectra is None else spectra
-    options = cfg.fit.options if optimizer in (None, cfg.fit.optimizer) else {}
-    optimizer = optimizer or cfg.fit.optimizer
-    seed = cfg.fit.seed if seed is None else seed
-    check_options(optimizer, options, optimizers.options(optimizer))
-    effects = [*cfg.model.effects, *(parse_effect(e) for e in add_effects)]
-    specs = []
-    for chosen in target_sets(cfg):
-        for name in model_names(cfg, models):
-            model = _model(name, tuple(effects))
-            for unit, problem in plan(cfg, spectra, model, chosen=chosen):
-                used = _unit_sessions(cfg, unit, problem)
-                specs.append(JobSpec(
-                    index=len(specs), unit=unit, model=name, effects=tuple(effects),
-                    optimizer=optimizer, options=dict(options), seed=seed,
-                    config_path=str(cfg.path), config_text=cfg.text, sessions=used,
-                    spectra={s: spectra[s] for s in used}, targets=tuple(chosen)))
-    return CohortRun(cfg, store, seed, optimizer, effects, specs)
-
-
-def _unit_sessions(cfg: StudyConfig, unit: str, problem) -> tuple[str, ...]:
-    """The config sessions a unit is made of (a mean unit: those at its magnitude)."""
-    ids = {m.session for m in problem.measured}
-    if ids <= {s.id for s in cfg.sessions}:
-        return tuple(s.id for s in cfg.sessions if s.id in ids)
-    mag = unit.removeprefix("mean-")
-    return tuple(s.id for s in cfg.sessions
-                 if ("all" if s.magnitude is None else f"{s.magnitude:g}") == mag)
-
-
-def fit_jobs_from_config(config_path: str | Path, models: str | None = None,
-                         optimizer: str | None = None, seed: int | None = None,
-                         store: str | Path | None = None, add_effects: tuple[str, ...] = (),
-                         *, jobs: int = 1, scheduler: str | None = None,
-                         progress=None) -> CohortRun:
-    """Plan the fits of a config and run them on the chosen engine (nothing is written).
-
-    ``pipeline.fit`` writes ``run.results`` to the store in one transaction (the one
-    writer) and reports ``run.failure_message()``.
-    """
-    run = plan_jobs(config_path, models, optimizer, seed, store, add_effects)
-    run.outcomes = run_jobs(run.specs, jobs=jobs, scheduler=scheduler, progress=progress)
-    return run
-
-
-def same_results(a: Sequence, b: Sequence) -> bool:
-    """True when two runs' outcomes agree bit for bit (wall times aside)."""
-    if len(a) != len(b):
-        return False
-    for x, y in zip(a, b):
-        if type(x) is not type(y):
-            return False
-        if isinstance(x, JobFailure):
-            if (x.unit, x.message) != (y.unit, y.message):
-                return False
-            continue
-        if (x.unit, x.model, x.value, x.nfev) != (y.unit, y.model, y.value, y.nfev):
-            return False
-        if {n: p["value"] for n, p in x.params.items()} != \
-                {n: p["value"] for n, p in y.params.items()}:
-            return False
-        if not np.array_equal(x.trace, y.trace):
-            return False
-    return True

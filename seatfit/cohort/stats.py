@@ -57,16 +57,8 @@ def parameter_rows(results: Iterable, sessions: Iterable) -> list[dict]:
         if s is None:
             continue
         rows.append({"session": s.id, "subject": s.subject, "magnitude": s.magnitude,
-                     "params": param_values(r)})
+                     "params": r.values})
     return rows
-
-
-def param_values(result) -> dict[str, float]:
-    """{name: value} of a fit: a FitResult (``params`` a mapping name -> record) or a stored
-    fit (``params`` a sequence of records with a ``name``)."""
-    params = result.params
-    records = params.items() if isinstance(params, Mapping) else ((p["name"], p) for p in params)
-    return {n: float(p["value"]) for n, p in records}
 
 
 def _names(rows, names):
@@ -116,7 +108,7 @@ def across_vs_mean(rows: Sequence[dict], mean_results: Iterable,
     """{magnitude: {parameter: {across, mean, diff_pct}}} (the y study's Table 8).
 
     ``across``: the average of the per-subject fits; ``mean``: the fit of the mean FRF
-    (a FitResult with unit ``mean-<magnitude>``); ``diff_pct = 100 (mean - across) / across``.
+    (a FitRecord with unit ``mean-<magnitude>``); ``diff_pct = 100 (mean - across) / across``.
     """
     across = by_magnitude(rows, names, exclude)
     fitted = {r.unit.removeprefix("mean-"): r for r in mean_results
@@ -127,7 +119,7 @@ def across_vs_mean(rows: Sequence[dict], mean_results: Iterable,
         if r is None:
             continue
         out[mag] = {}
-        values = param_values(r)
+        values = r.values
         for n, s in table.items():
             m = values.get(n, math.nan)
             diff = 100.0 * (m - s["mean"]) / s["mean"] if s["mean"] else math.nan

@@ -1,6 +1,6 @@
 """The diagnosis of one baseline fit run: failures, trends, identifiability, suggestions.
 
-Stage code: config, spectra and the baseline FitResults in, a Diagnosis out (with every
+Stage code: config, spectra and the baseline FitRecords in, a Diagnosis out (with every
 candidate's fits, which the pipeline adds to the store so the report's ladder shows them).
 
 Candidates are searched and scored by chi-square (residuals in units of the random
@@ -18,7 +18,8 @@ import numpy as np
 
 from ..effects import apply_effects
 from ..fit.plan import plan
-from ..fit.runner import FitResult, run_fit
+from ..fit.record import FitRecord
+from ..fit.runner import run_fit
 from ..fit.verdict import scaled_residuals
 from ..models.mechanism import build
 from ..models.spec import load_model
@@ -40,7 +41,7 @@ class Diagnosis:
     trends: dict[str, float]
     identifiability: list[str]
     suggestions: list[Candidate]
-    new_fits: list[FitResult] = field(default_factory=list)
+    new_fits: list[FitRecord] = field(default_factory=list)
     refits: list[dict] = field(default_factory=list)   # units whose baseline was improved
 
     @property
@@ -70,7 +71,7 @@ def significant(c: Candidate) -> bool:
     return c.delta_bic < SIGNIFICANT_DBIC and c.holds_out is not False
 
 
-def baseline_per(fits: list[FitResult]) -> str:
+def baseline_per(fits: list[FitRecord]) -> str:
     units = {f.unit for f in fits}
     if units == {"joint"}:
         return "joint"
@@ -79,20 +80,20 @@ def baseline_per(fits: list[FitResult]) -> str:
     return "session"
 
 
-def _values(problem, fit: FitResult) -> np.ndarray:
-    return np.array([fit.params[n]["value"] for n in problem.names])
+def _values(problem, fit: FitRecord) -> np.ndarray:
+    return np.array([fit.params[n].value for n in problem.names])
 
 
 def _score(pairs) -> Score:
-    """Chi-square score of [(problem, FitResult)] (value: the fits' objective sum)."""
+    """Chi-square score of [(problem, FitRecord)] (value: the fits' objective sum)."""
     return score([(p, _values(p, f), f.value) for p, f in pairs])
 
 
-def _identifiability(fits: list[FitResult]) -> list[str]:
+def _identifiability(fits: list[FitRecord]) -> list[str]:
     notes = []
     for f in fits:
         for n, p in f.params.items():
-            if p["vary"] and p["at_bound"]:
+            if p.vary and p.at_bound:
                 notes.append(f"{f.unit}: {n} is at a bound ({p['value']:.4g} in "
                              f"[{p['lo']:.4g}, {p['hi']:.4g}])")
         if f.corr is not None:
@@ -118,7 +119,7 @@ class _Context:
     base_start: dict
     baseline: list
     reference: Score = None           # the baseline refitted by chi-square
-    reference_fits: dict = None       # unit -> FitResult of that refit
+    reference_fits: dict = None       # unit -> FitRecord of that refit
     joint_ref: Score | None = None    # ... and jointly over all sessions (for softening)
     joint_value: float | None = None  # the joint baseline's value by the study's objective
 
@@ -145,8 +146,7 @@ class _HoldOut:
             (_, fit), = refit(self.cfg, self.spectra, model, {"*": start}, per="joint",
                               sessions=train, seed=self.seed, chi2=True)
             (_, held), = plan(self.cfg, self.spectra, model, per="joint", sessions=test,
-                              starts={"*": clipped_start(model, {n: fit.params[n]["value"]
-                                                                 for n in fit.params})},
+                              starts={"*": clipped_start(model, fit.values)},
                               objective=search_objective(self.cfg), weights="inverse_variance")
             r = scaled_residuals(held, held.x0)
             out.append(float(r @ r))
@@ -154,8 +154,8 @@ class _HoldOut:
         return out
 
 
-def converged_baseline(cfg, spectra, model, baseline: list[FitResult], per: str, seed: int
-                       ) -> tuple[list[FitResult], list[dict]]:
+def converged_baseline(cfg, spectra, model, baseline: list[FitRecord], per: str, seed: int
+                       ) -> tuple[list[FitRecord], list[dict]]:
     """The baseline refitted with the default strategy from the config start, unit by
     unit, where it was made otherwise: (the better of the two per unit, the units the
     refit improved as {unit, before, after}). An optimiser that stopped early is then
@@ -179,7 +179,7 @@ def converged_baseline(cfg, spectra, model, baseline: list[FitResult], per: str,
     return out, refits
 
 
-def diagnose(cfg, spectra, baseline: list[FitResult], seed: int = 1,
+def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
              progress=None) -> Diagnosis:
     """Diagnose a baseline fit run (all its units) and rank the missing effects; the
     baseline is first made sure of (:func:`converged_baseline`)."""
@@ -199,7 +199,7 @@ def diagnose(cfg, spectra, baseline: list[FitResult], seed: int = 1,
     ctx = _Context(cfg, spectra, spec, model, by_unit, per, seed,
                    (float(freqs.min()), float(freqs.max())), failures, base_fit.effects,
                    mean_values(baseline), baseline)
-    fitted = {u: {n: p["value"] for n, p in f.params.items()} for u, f in by_unit.items()}
+    fitted = {u: f.values for u, f in by_unit.items()}
     ref = refit(cfg, spectra, model, fitted, per=per, seed=seed, chi2=True)
     ctx.reference, ctx.reference_fits = _score(ref), {f.unit: f for _, f in ref}
     stiffness_trends = trends(baseline, cfg.sessions) if per in ("session", "mean") else {}
@@ -240,7 +240,7 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
                         seed=ctx.seed, chi2=True)
             ctx.joint_ref = _score(ref)
             (_, polished), = refit(ctx.cfg, ctx.spectra, ctx.model,
-                                   {"*": {n: p["value"] for n, p in ref[0][1].params.items()}},
+                                   {"*": ref[0][1].values},
                                    per="joint", seed=ctx.seed)
             ctx.joint_value = polished.value
         guess = softening_guess(model_c, spec_c, cand.at, ctx.baseline,
@@ -260,7 +260,7 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
     cand.delta_bic = s.bic - reference.bic
     cand.value_before = value_before
     added = [n for n in model_c.param_names if n not in ctx.model.param_names]
-    cand.params = {n: float(np.mean([f.params[n]["value"] for _, f in pairs])) for n in added}
+    cand.params = {n: float(np.mean([f.params[n].value for _, f in pairs])) for n in added}
 
 
 def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool) -> list[tuple]:
@@ -278,7 +278,7 @@ def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool) ->
                  objective=search_objective(ctx.cfg),
                  weights="inverse_variance")
     for i, (unit, problem) in enumerate(units):
-        fitted = {n: p["value"] for n, p in ctx.reference_fits[unit].params.items()}
+        fitted = ctx.reference_fits[unit].values
         starts = []
         for sp in specs:
             defaults = {n: p.value for n, p in sp.parameters.items()}
@@ -300,7 +300,7 @@ def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool) ->
 def _polish(ctx: _Context, cand: Candidate) -> None:
     """Refit each unit by the study's own objective from the chi-square solution."""
     model_c = build(apply_effects(ctx.spec, [cand.effect]))
-    starts = {f.unit: {n: p["value"] for n, p in f.params.items()} for _, f in cand.pairs}
+    starts = {f.unit: f.values for _, f in cand.pairs}
     per = "joint" if cand.joint else ctx.per
     effects = (*ctx.base_effects, cand.effect)
     fits = [f for _, f in refit(ctx.cfg, ctx.spectra, model_c, starts, per=per,

@@ -29,7 +29,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..fit.plan import plan
-from ..fit.runner import FitResult, run_fit
+from ..fit.record import FitRecord
+from ..fit.runner import run_fit
 from ..fit.verdict import independent_count, scaled_residuals
 from ..models.nonlinear import stretch_rms
 from .residuals import Failure
@@ -55,7 +56,7 @@ class Score:
 class Candidate:
     effect: dict                       # {"effect": name, "at": ..., guesses}
     joint: bool = False                # fitted jointly over all sessions (softening)
-    fits: list[FitResult] = field(default_factory=list)   # polished by the study's objective
+    fits: list[FitRecord] = field(default_factory=list)   # polished by the study's objective
     delta_bic: float = math.inf        # against the baseline (or the joint baseline)
     value_before: float = math.nan     # the study's objective without / with the effect
     value_after: float = math.nan
@@ -91,7 +92,7 @@ def score(pairs) -> Score:
 
 # -- signatures -> candidates ----------------------------------------------------------
 
-def trends(baseline: list[FitResult], sessions) -> dict[str, float]:
+def trends(baseline: list[FitRecord], sessions) -> dict[str, float]:
     """t statistic of the slope of each varying stiffness against magnitude.
 
     Weighted least squares of the per-session fitted values on the session magnitudes,
@@ -108,10 +109,10 @@ def trends(baseline: list[FitResult], sessions) -> dict[str, float]:
         return {}
     out = {}
     for name, p in per_session[0].params.items():
-        if not p["vary"] or p["units"] != "N/m":
+        if not p.vary or p.units != "N/m":
             continue
-        y = np.array([f.params[name]["value"] for f in per_session])
-        se = np.array([f.params[name]["stderr"] for f in per_session])
+        y = np.array([f.params[name].value for f in per_session])
+        se = np.array([f.params[name].stderr for f in per_session])
         if not np.all(np.isfinite(se) & (se > 0)):
             continue
         w = 1.0 / se ** 2
@@ -235,7 +236,7 @@ def clipped_start(model, values: dict) -> dict:
 
 def refit(cfg, spectra, model, starts: dict[str, dict], *, per=None, sessions=None,
           optimizer="gradient", seed=1, effects=(), chi2: bool = False) -> list[tuple]:
-    """Fit each unit of ``model`` from its warm start: [(problem, FitResult)].
+    """Fit each unit of ``model`` from its warm start: [(problem, FitRecord)].
 
     ``chi2`` fits by the search objective (inverse-variance weights) instead of the
     study's own.
@@ -251,12 +252,12 @@ def refit(cfg, spectra, model, starts: dict[str, dict], *, per=None, sessions=No
     return out
 
 
-def mean_values(fits: list[FitResult]) -> dict:
+def mean_values(fits: list[FitRecord]) -> dict:
     names = fits[0].params
-    return {n: float(np.mean([f.params[n]["value"] for f in fits])) for n in names}
+    return {n: float(np.mean([f.params[n].value for f in fits])) for n in names}
 
 
-def softening_guess(model, spec, element: str, fits: list[FitResult], problems, sessions):
+def softening_guess(model, spec, element: str, fits: list[FitRecord], problems, sessions):
     """k0 and kn from the per-session stiffness against each session's rms stretch."""
     e = spec.element(element)
     mags = {s.id: s.magnitude for s in sessions}
@@ -264,11 +265,11 @@ def softening_guess(model, spec, element: str, fits: list[FitResult], problems, 
     sig, ks = [], []
     for (problem, fit) in zip(problems, fits):
         m = problem.measured[0]
-        values = np.array([[fit.params[n]["value"] if n in fit.params else
+        values = np.array([[fit.params[n].value if n in fit.params else
                             spec.parameters[n].value for n in model.param_names]])
         out = f"stretch_{element}"
         sig.append(float(stretch_rms(model, values, m.frf.freq_hz, m.frf.input_psd, out)[0]))
-        ks.append(fit.params[e.k]["value"])
+        ks.append(fit.params[e.k].value)
     if len(set(sig)) < 2 or not all(mags.get(f.sessions[0]) for f in fits):
         return None
     slope, intercept = np.polyfit(sig, ks, 1)

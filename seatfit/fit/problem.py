@@ -95,20 +95,19 @@ def resolve_output(model, quantity: str, kind: str, output: str | None) -> str:
                    f"{{quantity: {quantity}, output: {same[-1]}}}")
 
 
-def _evaluation_groups(measured: Sequence[Measured], softening: bool, union_grids: bool
+def _evaluation_groups(measured: Sequence[Measured], softening: bool
                        ) -> list[tuple[np.ndarray, list[tuple[int, np.ndarray | None]]]]:
     """Targets that share one model evaluation: [(frequencies, [(target, take)])].
 
     ``take`` indexes the target's frequencies in the group's (None: the same grid). With
     softening elements the model parameters depend on a target's session and grid
     (:meth:`FitProblem.session_frf`), so each (session, grid) is a group of its own;
-    otherwise one group holds every target on the union of the grids (``union_grids``)
-    or each distinct grid is a group.
+    otherwise one group holds every target on the union of the grids.
     """
     groups: dict[tuple, list[int]] = {}
     for i, m in enumerate(measured):
         grid = np.ascontiguousarray(m.frf.freq_hz).tobytes()
-        key = (grid, m.session) if softening else (grid,) if not union_grids else ()
+        key = (grid, m.session) if softening else ()
         groups.setdefault(key, []).append(i)
     out = []
     for indices in groups.values():
@@ -134,9 +133,6 @@ class FitProblem:
         measurement's normalised random error e) or "inverse_variance" (by 1/(e |H|)^2:
         with a QE objective the sum is the chi-square of the residuals; the diagnose
         stage's scoring).
-    union_grids : evaluate the model once on the union of the targets' grids (default);
-        False evaluates it once per distinct grid (the slower reference path, kept for
-        the equality test and the benchmark's baseline).
     linearisation : how softening springs (``kn``) are evaluated at each session's input
         level: "gaussian" (statistical linearisation, ``equivalent_parameters``) or
         "envelope" (``envelope_sets``: a weighted sum over the response envelope, 8 more
@@ -149,7 +145,7 @@ class FitProblem:
 
     def __init__(self, model, parameters: ParameterSet, measured: Sequence[Measured],
                  objective: str, objective_options: dict | None = None, weights: str = "none",
-                 *, union_grids: bool = True, linearisation: str = "gaussian"):
+                 *, linearisation: str = "gaussian"):
         if not measured:
             raise FitError("fit.targets: nothing to fit; name at least one quantity")
         if linearisation not in LINEARISATIONS:
@@ -170,7 +166,8 @@ class FitProblem:
             for m in measured)
         # softening elements are linearised at each session's own input level
         self.softening = softening_elements(model)
-        self._groups = _evaluation_groups(self.measured, bool(self.softening), union_grids)
+        # the model is evaluated once on the union of the targets' grids
+        self._groups = _evaluation_groups(self.measured, bool(self.softening))
         self._columns = [model.param_names.index(n) for n in parameters]
         self.n_eval = 0
 

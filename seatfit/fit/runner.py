@@ -1,58 +1,22 @@
-"""Run one fit and collect everything a report needs: a FitResult.
+"""Run one fit and collect everything a report needs: a FitRecord.
 
-Stage code, no files: measurements and a model in, a FitResult out. ``pipeline.fit``
-reads the store and the config and writes the results.
+Stage code, no files: measurements and a model in, a :class:`.record.FitRecord` out.
+``seatfit.stages.fit`` reads the store and the config and writes the results.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..config import DEFAULT_OPTIMIZER
 from ..errors import FitError
-from ..spectral.frf import FRF, frfs_from_tree
+from ..spectral.frf import FRF
 from . import metrics, optimizers
 from .problem import FitProblem, Measured
-from .verdict import Verdict, independent_fraction, verdict
-
-
-@dataclass(frozen=True)
-class FitResult:
-    """One fitted unit (a session, a magnitude's mean, or all sessions jointly).
-
-    ``params`` maps every model parameter to a record with value, lo, hi, units, vary,
-    at_bound, at_initial and stderr (NaN where unknown); ``corr`` is the correlation
-    matrix of the varying parameters (``corr_names``); ``gof[quantity][session]`` holds
-    epsilon, QE, eps_a, RE_avg and FVAL; ``model_frf[session][quantity]`` the model's
-    response on the measurement's frequencies; ``verdict`` whether it can be believed
-    (:mod:`.verdict`; None for a fit stored before verdicts).
-    """
-
-    model: str
-    unit: str
-    sessions: tuple[str, ...]
-    objective: str
-    optimizer: str
-    seed: int
-    value: float
-    params: dict[str, dict]
-    corr_names: tuple[str, ...]
-    corr: np.ndarray | None
-    gof: dict[str, dict[str, dict[str, float]]]
-    model_frf: dict[str, dict[str, FRF]]
-    trace: np.ndarray
-    nfev: int
-    n_points: int               # residuals (real numbers) in the objective
-    aic: float
-    bic: float
-    wall_s: float
-    effects: tuple[dict, ...] = ()
-    options: dict = field(default_factory=dict)
-    message: str = ""
-    verdict: Verdict | None = None
+from .record import Estimate, FitRecord
+from .verdict import independent_fraction, verdict
 
 
 def information_criteria(residuals: np.ndarray, n_vary: int, fraction: float = 1.0
@@ -74,7 +38,7 @@ def information_criteria(residuals: np.ndarray, n_vary: int, fraction: float = 1
 
 def run_fit(problem: FitProblem, *, optimizer: str, options: dict, seed: int,
             rng: np.random.Generator, unit: str, effects: tuple = (),
-            compare_default: bool = False) -> FitResult:
+            compare_default: bool = False) -> FitRecord:
     """Minimise the problem, then compute the parameter table, GoF and model FRFs.
 
     ``compare_default``: a fit by another optimizer than the default is also made by the
@@ -99,13 +63,11 @@ def run_fit(problem: FitProblem, *, optimizer: str, options: dict, seed: int,
     full = problem.parameters.full(x)
     for name, p in problem.parameters.items():
         i = vary_index.get(name)
-        params[name] = {
-            "value": full[name], "lo": p.lo, "hi": p.hi, "units": p.units, "vary": p.vary,
-            "initial": p.value,
-            "at_bound": bool(table["at_bound"][i]) if i is not None else False,
-            "at_initial": bool(table["at_initial"][i]) if i is not None else False,
-            "stderr": float(stderr[i]) if (i is not None and stderr is not None) else float("nan"),
-        }
+        params[name] = Estimate(
+            name, full[name], lo=p.lo, hi=p.hi, units=p.units, vary=p.vary, initial=p.value,
+            at_bound=bool(table["at_bound"][i]) if i is not None else False,
+            at_initial=bool(table["at_initial"][i]) if i is not None else False,
+            stderr=float(stderr[i]) if (i is not None and stderr is not None) else float("nan"))
     responses = problem.responses(x[None, :])
     gof: dict[str, dict[str, dict[str, float]]] = {}
     model_frf: dict[str, dict[str, FRF]] = {}
@@ -116,7 +78,7 @@ def run_fit(problem: FitProblem, *, optimizer: str, options: dict, seed: int,
         model_frf.setdefault(m.session, {})[m.quantity] = FRF(m.frf.freq_hz, H[0], m.frf.units)
     r = np.asarray(problem.residuals(x[None, :]), dtype=float).ravel()
     aic, bic = information_criteria(r, len(problem.names), independent_fraction(problem))
-    return FitResult(
+    return FitRecord(
         model=problem.model.name, unit=unit,
         sessions=tuple(dict.fromkeys(m.session for m in problem.measured)),
         objective=problem.objective_name, optimizer=optimizer, seed=seed,
@@ -192,76 +154,3 @@ def fit_units(per: str, sessions, spectra: dict[str, dict[str, FRF]], targets) -
             units.append((uid, measured(uid, frfs)))
         return units
     raise FitError(f"fit.per: '{per}' is not one of session, mean, joint")
-
-
-def result_tree(r: FitResult, fit_id: str) -> dict:
-    """A FitResult as stored under /fits/<fit_id> (DESIGN.md section 5)."""
-    names = list(r.params)
-    col = lambda key: [r.params[n][key] for n in names]  # noqa: E731
-    return {
-        "_attrs": {"fit_id": fit_id, "model": r.model, "unit": r.unit,
-                   "sessions": list(r.sessions), "objective": r.objective,
-                   "optimizer": r.optimizer, "seed": r.seed, "value": r.value,
-                   "nfev": r.nfev, "n_points": r.n_points, "aic": r.aic, "bic": r.bic,
-                   "wall_s": r.wall_s, "effects": list(r.effects), "options": r.options,
-                   "message": r.message,
-                   **({} if r.verdict is None else {k: v for k, v in r.verdict.as_dict().items()
-                                                    if k != "line"})},
-        "params": {"name": np.array(names), "value": col("value"), "lo": col("lo"),
-                   "hi": col("hi"), "units": np.array(col("units")), "vary": col("vary"),
-                   "initial": col("initial"), "at_bound": col("at_bound"),
-                   "at_initial": col("at_initial"), "stderr": col("stderr")},
-        "correlation": None if r.corr is None else {"names": np.array(r.corr_names),
-                                                    "matrix": r.corr},
-        "gof": {q: {s: {"_attrs": g} for s, g in by_s.items()} for q, by_s in r.gof.items()},
-        "model_frf": {s: {q: f.to_tree() for q, f in by_q.items()}
-                      for s, by_q in r.model_frf.items()},
-        "trace": r.trace,
-    }
-
-
-def summary(r: FitResult, fit_id: str) -> dict:
-    """The JSON object `seatfit fit --json` prints for one fit."""
-    def number(v):
-        return None if v is None or not np.isfinite(v) else float(v)
-    return {
-        "fit_id": fit_id, "model": r.model, "unit": r.unit, "effects": list(r.effects),
-        "objective": {"name": r.objective, "value": r.value},
-        "params": {n: {"value": p["value"], "stderr": number(p["stderr"]), "lo": p["lo"],
-                       "hi": p["hi"], "units": p["units"], "at_bound": p["at_bound"],
-                       "at_initial": p["at_initial"], "vary": p["vary"]} for n, p in r.params.items()},
-        "gof": r.gof, "aic": r.aic, "bic": r.bic, "nfev": r.nfev, "wall_s": r.wall_s,
-        "optimizer": r.optimizer, "message": r.message,
-        "verdict": None if r.verdict is None else {
-            k: (number(v) if isinstance(v, float) else v) for k, v in r.verdict.as_dict().items()},
-    }
-
-
-def result_from_tree(tree: dict) -> FitResult:
-    """A stored /fits/<fit_id> tree back as a FitResult (model FRFs as FRF)."""
-    import json
-
-    a = tree["_attrs"]
-    p = tree["params"]
-    names = [str(n) for n in p["name"]]
-    params = {n: {"value": float(p["value"][i]), "lo": float(p["lo"][i]),
-                  "hi": float(p["hi"][i]), "units": str(p["units"][i]),
-                  "vary": bool(p["vary"][i]), "initial": float(p["initial"][i]),
-                  "at_bound": bool(p["at_bound"][i]), "at_initial": bool(p["at_initial"][i]),
-                  "stderr": float(p["stderr"][i])} for i, n in enumerate(names)}
-    corr = tree.get("correlation")
-    gof = {q: {s: {k: float(v) for k, v in g["_attrs"].items()}
-               for s, g in by_s.items() if s != "_attrs"}
-           for q, by_s in tree["gof"].items() if q != "_attrs"}
-    model_frf = frfs_from_tree(tree["model_frf"])
-    load = lambda key: json.loads(a[key]) if isinstance(a[key], str) else list(a[key])  # noqa: E731
-    return FitResult(
-        model=str(a["model"]), unit=str(a["unit"]), sessions=tuple(load("sessions")),
-        objective=str(a["objective"]), optimizer=str(a["optimizer"]), seed=int(a["seed"]),
-        value=float(a["value"]), params=params,
-        corr_names=tuple(str(n) for n in corr["names"]) if corr else (),
-        corr=np.asarray(corr["matrix"]) if corr else None, gof=gof, model_frf=model_frf,
-        trace=np.asarray(tree["trace"]), nfev=int(a["nfev"]), n_points=int(a["n_points"]),
-        aic=float(a["aic"]), bic=float(a["bic"]), wall_s=float(a["wall_s"]),
-        effects=tuple(load("effects")), options=json.loads(a["options"]),
-        message=str(a["message"]), verdict=Verdict.from_attrs(a))

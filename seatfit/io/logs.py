@@ -237,3 +237,26 @@ def common_clock(channels: list[Channel], where: str) -> tuple[float, list[np.nd
     keep = np.flatnonzero(valid)
     lo, hi = keep[0], keep[-1] + 1
     return fs, [x[lo:hi] for x in out], skew
+
+
+def time_decimals(fs: float) -> int:
+    """Decimals that print every sample time ``k / fs`` exactly (at most 9)."""
+    for digits in range(10):
+        steps = 10.0 ** digits / fs
+        if abs(steps - round(steps)) < 1e-9:
+            return digits
+    return 9
+
+
+def write_log(frame: pd.DataFrame, path, time_column: str, fs: float) -> None:
+    """Write a log as CSV (``.csv``) or gzipped CSV (``.csv.gz``, byte-reproducible).
+
+    Times get the decimals their rate needs (:func:`time_decimals`); values ``%.6g``.
+    """
+    frame = frame.copy()
+    frame[time_column] = np.char.mod(f"%.{time_decimals(fs)}f",
+                                     frame[time_column].to_numpy())
+    path = str(path)
+    compression = {"method": "gzip", "mtime": 0} if path.endswith(".gz") else None
+    frame.to_csv(path, index=False, float_format="%.6g", compression=compression,
+                 lineterminator="\n")

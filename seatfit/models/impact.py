@@ -15,7 +15,7 @@ A law is data (:class:`ContactLaw`): an elastic part (``power``: k δ^n, or ``vo
 k V), a damping part (``none``, ``viscous`` b δ̇, ``hunt_crossley`` a δ^n δ̇,
 ``volumetric`` k V a δ̇) and an optional stiffer second phase (``two_phase``:
 + k2 ⟨δ − d2⟩₊^n). The five catalog laws live in ``catalog/impact/*.yaml`` with Table 2's
-regressions; :func:`load_law` reads them. The impact effects (:data:`EFFECTS`) turn one
+regressions; :func:`load_law` reads them. The impact effects (:data:`LAW_EFFECTS`) turn one
 law into a richer one: ``damping``, ``hertz_exponent``, ``two_phase``.
 
 Conventions: SI inside; δ̇ > 0 while the body moves into the floor. The floor pushes but
@@ -40,7 +40,7 @@ reading that gives a plausible a δ̇; it is scaled by 10⁻⁶ (a δ̇ ≈ 0.36
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -48,6 +48,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from seatfit.config import closest
 from seatfit.errors import ModelError
 
 __all__ = [
@@ -70,8 +71,10 @@ __all__ = [
     "law_names",
     "load_law",
     "participant_values",
-    "EFFECTS",
+    "LAW_EFFECTS",
     "add_effect",
+    "resolve_laws",
+    "law_spec_problems",
     "damping",
     "hertz_exponent",
     "two_phase",
@@ -602,16 +605,69 @@ def two_phase(law: ContactLaw, d2: float = 0.02, k2: float | None = None) -> Con
     return _named(law, "two_phase", two_phase=True, parameters=params)
 
 
-EFFECTS = {"damping": damping, "hertz_exponent": hertz_exponent, "two_phase": two_phase}
+LAW_EFFECTS = {"damping": damping, "hertz_exponent": hertz_exponent, "two_phase": two_phase}
 
 
 def add_effect(law: ContactLaw, effect: str, **options) -> ContactLaw:
     """Apply the named impact effect (``damping``, ``hertz_exponent``, ``two_phase``)."""
     try:
-        fn = EFFECTS[effect]
+        fn = LAW_EFFECTS[effect]
     except KeyError:
-        raise ModelError(f"unknown impact effect {effect!r}; valid: {', '.join(EFFECTS)}") from None
+        raise ModelError(f"unknown impact effect {effect!r}; valid: {', '.join(LAW_EFFECTS)}") from None
     try:
         return fn(law, **options)
     except TypeError as exc:
         raise ModelError(f"impact effect {effect}: {exc}") from None
+
+
+def resolve_laws(specs: Iterable[str], effects: Iterable[str] = ()) -> tuple[dict[str, ContactLaw], list[str]]:
+    """Law specs (``MS``, ``impact-HC``, ``HC+two_phase``) -> ({label: law}, skipped variants).
+
+    Each of ``effects`` also makes a variant ``<law>+<effect>`` of every law; a variant the
+    effect does not apply to (damping on a damped law) is skipped and listed.
+    """
+    laws: dict[str, ContactLaw] = {}
+    for spec in specs:
+        spec = str(spec).strip()
+        if not spec:
+            continue
+        base, *chain = spec.split("+")
+        law = load_law(base)
+        for e in chain:
+            law = add_effect(law, e)
+        laws[law.name.removeprefix("impact-")] = law
+    if not laws:
+        raise ModelError("no impact laws given; name some of MS, VG, HZ, HC, VO")
+    skipped = []
+    for label, law in list(laws.items()):
+        for e in effects:
+            try:
+                variant = add_effect(law, e)
+            except ModelError:
+                skipped.append(f"{label}+{e}")
+                continue
+            laws.setdefault(variant.name.removeprefix("impact-"), variant)
+    return laws, skipped
+
+
+def law_spec_problems(laws: Iterable[str], effects: Iterable[str] = ()) -> list[tuple[str, str]]:
+    """(config key, problem) for every unknown law or effect name in the ``impact.laws``
+    specs (``HC+two_phase``) and ``impact.effects`` of a study config."""
+    known = [n.removeprefix("impact-") for n in law_names()]
+    problems = []
+    for i, spec in enumerate(laws):
+        base_law, *chain = spec.split("+")
+        short = base_law.removeprefix("impact-")
+        if short not in known:
+            problems.append((f"impact.laws[{i}]", f"unknown impact law '{base_law}'"
+                             f"{closest(short, known)}; valid: {', '.join(known)}"))
+        problems += [(f"impact.laws[{i}]", _unknown_effect(e)) for e in chain
+                     if e not in LAW_EFFECTS]
+    problems += [(f"impact.effects[{i}]", _unknown_effect(e)) for i, e in enumerate(effects)
+                 if e not in LAW_EFFECTS]
+    return problems
+
+
+def _unknown_effect(name: str) -> str:
+    return (f"unknown impact effect '{name}'{closest(name, LAW_EFFECTS)}; "
+            f"valid: {', '.join(LAW_EFFECTS)}")

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from ..cohort import stats
 from ..spectral.frf import FRF
 from .blocks import Heading, Paragraph
-from .data import StoredFit
+from ..fit.record import FitRecord
 from .tables import Table, fmt, per_session_fits
 
 ARROW = {"decrease": "↓", "increase": "↑", "none": "="}
@@ -51,9 +51,9 @@ class Cohort:
         return frozenset(self.statistics["excluded"])
 
 
-def cohort_statistics(fits: list[StoredFit], spectra: Mapping[str, Mapping[str, FRF]],
+def cohort_statistics(fits: list[FitRecord], spectra: Mapping[str, Mapping[str, FRF]],
                       magnitudes: Mapping[str, float | None], subjects: Mapping[str, str],
-                      options: Mapping, model_of: Callable[[StoredFit], object] | None = None,
+                      options: Mapping, model_of: Callable[[FitRecord], object] | None = None,
                       output_of: Callable[[object], str] | None = None) -> list[Cohort]:
     """One `Cohort` per group of per-session fits spanning at least two subjects.
 

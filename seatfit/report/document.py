@@ -15,7 +15,8 @@ from ..spectral.frf import FRF, residual_sigma
 from . import figures, tables
 from .blocks import Heading, Paragraph, slug
 from .cohort import Cohort, cohort_blocks
-from .data import StoredFit, effect_label, measurement
+from ..fit.record import FitRecord
+from .data import effect_label, measurement
 from .impact import ImpactTrees, append_blocks as impact_blocks
 
 
@@ -50,7 +51,7 @@ class Inputs:
     study: str
     store_name: str
     spectra: dict[str, dict[str, FRF]]
-    fits: tuple[StoredFit, ...]
+    fits: tuple[FitRecord, ...]
     selected: tuple[str, ...]
     magnitudes: dict[str, float | None]
     subjects: dict[str, str]
@@ -106,7 +107,7 @@ def _cohort_blocks(inputs: Inputs, out: list) -> None:
         out.extend(cohort_blocks(cohort, f"cohort-{k}"))
 
 
-def _fit_blocks(fit: StoredFit, inputs: Inputs, out: list, figs: list) -> None:
+def _fit_blocks(fit: FitRecord, inputs: Inputs, out: list, figs: list) -> None:
     fid = slug(fit.fit_id)
     out.append(Heading(2, f"Fit {fit.fit_id}", f"fit-{fid}"))
     out.append(tables.summary_table(fit))
@@ -129,7 +130,7 @@ def _fit_blocks(fit: StoredFit, inputs: Inputs, out: list, figs: list) -> None:
     out.append(Heading(3, "Convergence", f"trace-{fid}"))
     if fit.trace.size:
         fig = figures.trace_figure(f"{fid}_trace.svg", f"Convergence of {fit.fit_id}",
-                                   fit.trace, str(fit.attrs.get("optimizer", "")))
+                                   fit.trace, fit.optimizer)
         figs.append(fig)
         out.append(fig)
     else:

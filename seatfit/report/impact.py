@@ -3,7 +3,7 @@ blocks and figures out.
 
 From ``/impacts`` (each participant's mean curve and ±2 SD corridor) and
 ``/impact_fits`` (every law's simulated curve per participant, the comparison and the
-correlations; layout in :mod:`seatfit.impact.stage`):
+correlations; layout in :mod:`seatfit.stages.records`):
 
 * the model comparison: mean ± SD across participants of the five errors, per law;
 * the strongest Pearson correlations of the errors with participant characteristics;

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..cohort.stats import mean_sd_cv
-from ..fit.verdict import Verdict
-from .data import StoredFit, effect_label
+from ..fit.record import Estimate, FitRecord
+from .data import effect_label
 
 DIGITS = 6
 RTOL = 1e-5                       # parse-back tolerance of every number in a table
@@ -56,20 +56,19 @@ def _table(header, rows, numeric, caption="") -> Table:
     return Table(tuple(header), tuple(tuple(r) for r in rows), tuple(numeric), caption)
 
 
-def summary_table(fit: StoredFit) -> Table:
+def summary_table(fit: FitRecord) -> Table:
     """The fit's attributes: model, unit, objective and value, optimiser, counts, AIC/BIC."""
-    a = fit.attrs
     rows = [("model", fit.model, False), ("unit", fit.unit, False),
             ("sessions", ", ".join(fit.sessions), False),
             ("effects", effect_label(fit.effects), False),
-            ("objective", fit.objective, False), ("value", fmt(a.get("value")), True),
-            ("optimizer", str(a.get("optimizer", "")), False),
-            ("seed", fmt(a.get("seed")), True), ("nfev", fmt(a.get("nfev")), True),
-            ("n_points", fmt(a.get("n_points")), True), ("aic", fmt(a.get("aic")), True),
-            ("bic", fmt(a.get("bic")), True), ("wall_s", fmt(a.get("wall_s")), True)]
-    if a.get("message"):
-        rows.append(("message", str(a["message"]), False))
-    verdict = Verdict.from_attrs(a)
+            ("objective", fit.objective, False), ("value", fmt(fit.value), True),
+            ("optimizer", fit.optimizer, False),
+            ("seed", fmt(fit.seed), True), ("nfev", fmt(fit.nfev), True),
+            ("n_points", fmt(fit.n_points), True), ("aic", fmt(fit.aic), True),
+            ("bic", fmt(fit.bic), True), ("wall_s", fmt(fit.wall_s), True)]
+    if fit.message:
+        rows.append(("message", fit.message, False))
+    verdict = fit.verdict
     if verdict is not None:
         rows += [("converged", "yes" if verdict.converged else
                   f"no (a Gauss-Newton step would gain {fmt(verdict.optimality)})", False),
@@ -82,7 +81,7 @@ def summary_table(fit: StoredFit) -> Table:
     return _table(("attribute", "value"), [(k, v) for k, v, _ in rows], (False, False))
 
 
-def gof_table(fit: StoredFit) -> Table:
+def gof_table(fit: FitRecord) -> Table:
     """Goodness of fit per segment (quantity) and session: ε, QE, ε_a, RE_avg, FVAL."""
     rows = []
     for q in sorted(fit.gof):
@@ -96,23 +95,21 @@ def gof_table(fit: StoredFit) -> Table:
                   "FVAL: the objective of this target alone.")
 
 
-def _flags(p: dict) -> str:
-    flags = [] if p.get("vary", True) else ["fixed"]
-    if p.get("at_bound"):
+def _flags(p: Estimate) -> str:
+    flags = [] if p.vary else ["fixed"]
+    if p.at_bound:
         flags.append("at bound")
-    if p.get("at_initial"):
+    if p.at_initial:
         flags.append("at initial")
     return ", ".join(flags)
 
 
-def params_table(fit: StoredFit) -> Table:
+def params_table(fit: FitRecord) -> Table:
     """Parameters: value ± standard error, bounds, units, initial value, flags."""
     rows = []
-    for p in fit.params:
-        value, se = p.get("value"), p.get("stderr")
-        rel = 100 * se / abs(value) if (se is not None and value and math.isfinite(se)) else None
-        rows.append([p["name"], fmt(value), fmt(se), fmt(rel), fmt(p.get("lo")), fmt(p.get("hi")),
-                     p.get("units", ""), fmt(p.get("initial")), _flags(p)])
+    for p in fit.params.values():
+        rows.append([p.name, fmt(p.value), fmt(p.stderr), fmt(p.relative_stderr_pct), fmt(p.lo),
+                     fmt(p.hi), p.units, fmt(p.initial), _flags(p)])
     return _table(["parameter", "value", "± stderr", "stderr (%)", "lo", "hi", "units",
                    "initial", "flags"], rows,
                   [False, True, True, True, True, True, False, True, False])
@@ -128,18 +125,18 @@ def modes_table(modes: list[tuple[float, float]]) -> Table:
 
 # --- the error ladder -------------------------------------------------------------------
 
-def ladders(fits: list[StoredFit]) -> list[list[StoredFit]]:
+def ladders(fits: list[FitRecord]) -> list[list[FitRecord]]:
     """Fits grouped by their set of (quantity, session) targets, each in fit-id order.
 
     Groups are ordered by their first fit id.
     """
-    groups: dict[frozenset, list[StoredFit]] = {}
+    groups: dict[frozenset, list[FitRecord]] = {}
     for fit in sorted(fits, key=lambda f: f.fit_id):
         groups.setdefault(fit.targets, []).append(fit)
     return sorted(groups.values(), key=lambda g: g[0].fit_id)
 
 
-def ladder_columns(rungs: list[StoredFit]) -> list[tuple[str, str]]:
+def ladder_columns(rungs: list[FitRecord]) -> list[tuple[str, str]]:
     """The (quantity, session) targets of a ladder, sorted."""
     return sorted(rungs[0].targets)
 
@@ -148,7 +145,7 @@ def ladder_label(targets: list[tuple[str, str]]) -> str:
     return ", ".join(f"{q}/{s}" for q, s in targets)
 
 
-def ladder_table(rungs: list[StoredFit]) -> Table:
+def ladder_table(rungs: list[FitRecord]) -> Table:
     """One row per fit of the same targets: model, effects, objective value, ε per target."""
     targets = ladder_columns(rungs)
     one_session = len({s for _, s in targets}) == 1
@@ -161,7 +158,7 @@ def ladder_table(rungs: list[StoredFit]) -> Table:
         rows.append([str(i), fit.fit_id, fit.model, effect_label(fit.effects), fit.objective,
                      fmt(value), fmt(change)]
                     + [fmt(fit.gof[q][s].get("epsilon")) for q, s in targets]
-                    + [fmt(fit.attrs.get("bic"))])
+                    + [fmt(fit.bic)])
         previous = value
     return _table(["rung", "fit", "model", "effects", "objective", "value", "change (%)"]
                   + heads + ["BIC"], rows,
@@ -173,23 +170,23 @@ def ladder_table(rungs: list[StoredFit]) -> Table:
 
 # --- parameters across sessions (the y study's Tables 5-8) -----------------------------
 
-def fit_label(fit: StoredFit) -> str:
+def fit_label(fit: FitRecord) -> str:
     """What makes fits comparable across sessions: model, effects and objective."""
     return f"{fit.model} {effect_label(fit.effects)} ({fit.objective})"
 
 
-def per_session_fits(fits: list[StoredFit], units) -> dict[str, dict[str, StoredFit]]:
+def per_session_fits(fits: list[FitRecord], units) -> dict[str, dict[str, FitRecord]]:
     """{label: {unit: fit}} of the fits made to one unit of ``units`` each (sessions, or
     mean units); for a unit fitted more than once under a label the latest fit (highest id)."""
-    by_label: dict[str, dict[str, StoredFit]] = {}
+    by_label: dict[str, dict[str, FitRecord]] = {}
     for fit in sorted(fits, key=lambda f: f.fit_id):
         if fit.unit in units and fit.sessions == (fit.unit,):
             by_label.setdefault(fit_label(fit), {})[fit.unit] = fit
     return by_label
 
 
-def cohort_groups(fits: list[StoredFit], magnitudes: dict[str, float | None]
-                  ) -> list[tuple[str, float | None, list[StoredFit]]]:
+def cohort_groups(fits: list[FitRecord], magnitudes: dict[str, float | None]
+                  ) -> list[tuple[str, float | None, list[FitRecord]]]:
     """Per-session fits grouped by (model + effects) and magnitude.
 
     Only fits whose unit is one session of the config count (`per_session_fits`). Returns
@@ -211,19 +208,18 @@ def cohort_groups(fits: list[StoredFit], magnitudes: dict[str, float | None]
     return out
 
 
-def cohort_table(group: list[StoredFit], subjects: dict[str, str],
+def cohort_table(group: list[FitRecord], subjects: dict[str, str],
                  excluded: frozenset[str] = frozenset()) -> Table:
     """Sessions as rows, parameters and ε_a / RE_avg per quantity as columns, then Mean,
     SD (sample, ddof = 1) and CV (%) rows over the sessions not ``excluded`` (outliers the
     config excludes; their rows are kept and marked)."""
-    names = [p["name"] for p in group[0].params]
+    names = list(group[0].params)
     quantities = sorted(group[0].gof)
-    heads = ([f"{n} ({group[0].param(n).get('units', '')})" for n in names]
+    heads = ([f"{n} ({group[0].params[n].units})" for n in names]
              + [f"ε_a {q}" for q in quantities] + [f"RE_avg {q} (%)" for q in quantities])
     columns = []
     for fit in group:
-        row = [fit.param(n)["value"] if n in {p["name"] for p in fit.params} else math.nan
-               for n in names]
+        row = [fit.params[n].value if n in fit.params else math.nan for n in names]
         row += [fit.gof.get(q, {}).get(fit.unit, {}).get("eps_a", math.nan) for q in quantities]
         row += [fit.gof.get(q, {}).get(fit.unit, {}).get("RE_avg", math.nan) for q in quantities]
         columns.append(row)

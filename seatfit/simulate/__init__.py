@@ -6,8 +6,9 @@
   vectorised recursion.
 * :mod:`~seatfit.simulate.response`: the response of any model (linear exactly; springs
   with ``kn`` by a fixed-step scheme).
-* :mod:`~seatfit.simulate.instruments` and :mod:`~seatfit.simulate.study`: what an IMU
-  and a force plate record, written as raw CSV logs with a study config.
+* :mod:`~seatfit.simulate.instruments`: what an IMU and a force plate record (the
+  simulate stage, ``seatfit.stages.simulate``, writes them as raw CSV logs with a
+  study config).
 """
 
 from seatfit.simulate.signals import BaseMotion, SimulationError, random_excitation, sine_sweep

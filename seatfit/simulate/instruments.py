@@ -129,26 +129,3 @@ def plate_log(fs_sim: float, force_n: Mapping[str, np.ndarray], acc_column: str,
         out[name] = (force + spec.plate_mass_kg * plate_acc + bias
                      + noise_n.get(name, spec.force_noise_n) * rng.standard_normal(n))
     return pd.DataFrame(out)
-
-
-def time_decimals(fs: float) -> int:
-    """Decimals that print every sample time ``k / fs`` exactly (at most 9)."""
-    for digits in range(10):
-        steps = 10.0 ** digits / fs
-        if abs(steps - round(steps)) < 1e-9:
-            return digits
-    return 9
-
-
-def write_log(frame: pd.DataFrame, path, time_column: str, fs: float) -> None:
-    """Write a log as CSV (``.csv``) or gzipped CSV (``.csv.gz``, byte-reproducible).
-
-    Times get the decimals their rate needs (:func:`time_decimals`); values ``%.6g``.
-    """
-    frame = frame.copy()
-    frame[time_column] = np.char.mod(f"%.{time_decimals(fs)}f",
-                                     frame[time_column].to_numpy())
-    path = str(path)
-    compression = {"method": "gzip", "mtime": 0} if path.endswith(".gz") else None
-    frame.to_csv(path, index=False, float_format="%.6g", compression=compression,
-                 lineterminator="\n")

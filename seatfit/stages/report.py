@@ -1,6 +1,6 @@
 """The report stage: read the config and the store, build the report, write the files.
 
-Only this module touches files; it calls the pure functions of :mod:`seatfit.report`.
+It calls the pure functions of :mod:`seatfit.report`.
 Output (default folder ``<store stem>-report`` beside the store)::
 
     report.md            Markdown; figures linked from figures/
@@ -16,18 +16,17 @@ from pathlib import Path
 
 import yaml
 
+from ..cohort.stats import report_options
 from ..config import load_config
 from ..errors import ConfigError, SeatfitError, StoreError
+from ..fit.problem import resolve_output
 from ..io.files import write_atomic
 from ..io.store import check_store, read_group
 from ..models.mechanism import build
 from ..models.spec import load_model
-from . import document, render
-from ..spectral.frf import frfs_from_tree
-from ..cohort.stats import report_options
-from ..fit.problem import resolve_output
-from .cohort import cohort_statistics
-from .data import fits_from_tree
+from ..report import document, render
+from ..report.cohort import cohort_statistics
+from .records import read_fits, read_spectra
 
 FORMATS = ("md", "html")
 REPORT_KEYS = ("formats", "coherence_min", "cohort", "fit_sections")
@@ -102,7 +101,7 @@ def _modes(fits, model_of) -> tuple[dict, dict]:
     for fit in fits:
         try:
             model = model_of(fit)
-            values = {p["name"]: p["value"] for p in fit.params}
+            values = fit.values
             if set(values) != set(model.param_names):
                 modes[fit.fit_id] = None
                 notes[fit.fit_id] = ("Modes not available: the stored parameters "
@@ -131,7 +130,7 @@ def _cohorts(cfg, fits, spectra, magnitudes, subjects, model_of) -> tuple:
 
 def _impact_trees(store: Path):
     """The store's /impacts and /impact_fits (`seatfit impact`), or None without /impacts."""
-    from .impact import ImpactTrees
+    from ..report.impact import ImpactTrees
 
     try:
         impacts = read_group(store, "impacts", "has no impacts")
@@ -172,7 +171,7 @@ def report(config_path, fit=None, all=False, out=None, formats=None, store=None)
     root = check_store(store)
     impact = _impact_trees(store)
     try:
-        fits = fits_from_tree(read_group(store, "fits", "has no fits; run 'seatfit fit' first"))
+        fits = list(read_fits(store).values())
     except StoreError:
         if impact is None:          # an impact store reports without vibration fits
             raise
@@ -184,7 +183,7 @@ def report(config_path, fit=None, all=False, out=None, formats=None, store=None)
                          f"{', '.join(ids) or 'no fits'}")
     selected = tuple(w for w in ids if w in wanted) if wanted else tuple(ids)
     try:
-        spectra = frfs_from_tree(read_group(store, "spectra", "has no spectra"))
+        spectra = read_spectra(store)
     except StoreError:
         spectra = {}
     magnitudes, subjects = _sessions(cfg, root)

@@ -1,4 +1,5 @@
-"""A synthetic study on disk: raw device logs of every session and a study config.
+"""The simulate stage: a synthetic study on disk, raw device logs of every session and a
+study config.
 
 :func:`simulate_study` runs a model for subjects x vibration magnitudes and writes, per
 session, what a laboratory's devices would have written (see
@@ -28,7 +29,8 @@ import numpy as np
 import yaml
 
 from seatfit.models.spec import ModelSpec, load_model
-from seatfit.simulate.instruments import ImuSpec, PlateSpec, imu_log, plate_log, write_log
+from seatfit.io.logs import write_log
+from seatfit.simulate.instruments import ImuSpec, PlateSpec, imu_log, plate_log
 from seatfit.simulate.response import simulate
 from seatfit.simulate.signals import SimulationError, random_excitation
 

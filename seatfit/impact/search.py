@@ -1,11 +1,11 @@
-"""Diagnose an impact study: from the user's contact law, add what is missing, rung by rung.
+"""The impact error ladder: from the user's contact law, add what is missing, rung by rung.
 
 The impact counterpart of :mod:`seatfit.diagnose` (which works on FRF fits). The start
 is the law of ``--model``, else the first of the config's ``impact.laws`` (MS in the
 sample config). At each rung every candidate one step richer than the current law is
 fitted to every participant's mean curve:
 
-* each impact effect not yet applied (:data:`seatfit.models.impact.EFFECTS`:
+* each impact effect not yet applied (:data:`seatfit.models.impact.LAW_EFFECTS`:
   ``damping``, ``hertz_exponent``, ``two_phase``);
 * each other catalog law of the same geometry (elastic part) and parameter count with
   the same effects: a switch of exponent or kind of damping as the catalog expresses it
@@ -38,16 +38,12 @@ from __future__ import annotations
 
 import functools
 import itertools
-import json
 import math
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
-import yaml
 
-from seatfit.config import StudyConfig, load_config, rerooted
 from seatfit.errors import DataError, FitError, ModelError
 from seatfit.fit.metrics import SIGNIFICANT_DBIC
 from seatfit.fit.optimizers import batched_lm
@@ -55,13 +51,10 @@ from seatfit.fit.optimizers.base import Scaler
 from seatfit.impact.fit import rmse_scale, simulate_reference
 from seatfit.impact.metrics import METRICS, impact_errors
 from seatfit.impact.segment import Corridor
-from seatfit.impact.stage import estimate_impacts, impact_quantity, read_participants, resolve_laws
-from seatfit.io.files import write_atomic
-from seatfit.io.store import check_store, transaction, write_provenance
-from seatfit.models.impact import EFFECTS, ContactLaw, Participant, law_names, participant_values
+from seatfit.models.impact import LAW_EFFECTS, ContactLaw, Participant, law_names, participant_values, resolve_laws
 
-__all__ = ["SIGNIFICANT_DBIC", "Cohort", "Rung", "Step", "fit_batch", "fit_candidate", "search",
-           "is_impact_study", "run_diagnose", "format_diagnosis"]
+__all__ = ["SIGNIFICANT_DBIC", "ImpactPanel", "Rung", "Step", "fit_batch", "fit_candidate", "search", "start_law",
+           "as_json", "format_diagnosis"]
 
 SEARCH_SUBSTEPS = 2             # RK4 steps per sample while searching (reported errors: 4)
 MAXITER = 30                    # Levenberg–Marquardt iterations
@@ -86,7 +79,7 @@ READINGS = {
 
 
 @dataclass(frozen=True)
-class Cohort:
+class ImpactPanel:
     """The participants a diagnosis fits: ids, corridors (one sampling rate) and characteristics."""
 
     ids: tuple[str, ...]
@@ -158,6 +151,14 @@ def _law(spec: str) -> ContactLaw:
     return next(iter(laws.values()))
 
 
+def start_law(spec: str) -> str:
+    """A law spec to start the search from, normalised (``impact-HC+damping`` ->
+    ``HC+damping``); an unknown law or effect raises ModelError here, before the work."""
+    _law(spec)
+    base, chain = _parts(spec)
+    return "+".join([base, *chain])
+
+
 def _signature(law: ContactLaw) -> tuple:
     n = law.parameters.get("n")
     fixed_n = None if n is None or n.vary else float(n.value)
@@ -178,7 +179,7 @@ def _parts(spec: str) -> tuple[str, list[str]]:
 def _candidates(current: str, seen: set) -> list[tuple[str, ContactLaw, str]]:
     """(spec, law, what changed) one step from ``current``; structures in ``seen`` left out."""
     base, chain = _parts(current)
-    specs = [("+".join([base, *chain, e]), f"+{e}") for e in EFFECTS if e not in chain]
+    specs = [("+".join([base, *chain, e]), f"+{e}") for e in LAW_EFFECTS if e not in chain]
     own = _law(base)
     for b in (n.removeprefix("impact-") for n in law_names()):
         other = _law(b)
@@ -221,14 +222,14 @@ def _prune(owner: np.ndarray):
     return screen
 
 
-def fit_batch(law: ContactLaw, cohort: Cohort, starts: Sequence[Sequence[Mapping[str, float]]],
+def fit_batch(law: ContactLaw, cohort: ImpactPanel, starts: Sequence[Sequence[Mapping[str, float]]],
               substeps: int = SEARCH_SUBSTEPS) -> list[dict[str, float]]:
     """Fit ``law``'s varying parameters to every participant's mean curve, from several starts.
 
     Parameters
     ----------
     law : ContactLaw
-    cohort : Cohort
+    cohort : ImpactPanel
     starts : per participant, a list of full parameter dicts (SI) to start from; fixed
         parameters (n of MS, R of VO) are taken from them.
     substeps : RK4 steps per sample.
@@ -276,7 +277,7 @@ def fit_batch(law: ContactLaw, cohort: Cohort, starts: Sequence[Sequence[Mapping
     return out
 
 
-def _evaluate(spec: str, law: ContactLaw, added: str, like: str, cohort: Cohort,
+def _evaluate(spec: str, law: ContactLaw, added: str, like: str, cohort: ImpactPanel,
               values: list[dict[str, float]]) -> Rung:
     """The five errors and BIC of ``law`` at per-participant values (4 substeps)."""
     n_max = max(len(ref.mean) for ref in cohort.refs)
@@ -336,7 +337,7 @@ def _starts(law: ContactLaw, current: Rung | None, i: int, who: Participant) -> 
     return out
 
 
-def fit_candidate(spec: str, law: ContactLaw, added: str, like: str, cohort: Cohort,
+def fit_candidate(spec: str, law: ContactLaw, added: str, like: str, cohort: ImpactPanel,
                   current: Rung | None) -> Rung:
     """Fit one candidate to every participant (starts from ``current``) and evaluate it."""
     starts = [_starts(law, current, i, who) for i, who in enumerate(cohort.people)]
@@ -348,7 +349,7 @@ def _better(cand: Rung, current: Rung) -> bool:
             and cand.mean("Err_RMSE") < current.mean("Err_RMSE"))
 
 
-def search(cohort: Cohort, start: str, max_rungs: int = MAX_RUNGS,
+def search(cohort: ImpactPanel, start: str, max_rungs: int = MAX_RUNGS,
            progress: Callable[[int, int, int, str], None] | None = None) -> list[Step]:
     """The ladder from ``start``: one :class:`Step` per rung tried (the last may choose nothing).
 
@@ -380,13 +381,7 @@ def search(cohort: Cohort, start: str, max_rungs: int = MAX_RUNGS,
     return steps
 
 
-# -- the stage: config in, JSON out (and the store, and a config) ------------------------
-def is_impact_study(config_path: str | Path) -> bool:
-    """Whether the config's quantities are impact quantities (the impact diagnose applies)."""
-    cfg = load_config(config_path)
-    return any(q.kind == "impact" for q in cfg.estimate.quantities)
-
-
+# -- the result as JSON ------------------------------------------------------------------
 def ladder(steps: Sequence[Step]) -> list[Rung]:
     """The rungs: the start, then each chosen candidate."""
     if not steps:
@@ -394,7 +389,7 @@ def ladder(steps: Sequence[Step]) -> list[Rung]:
     return [steps[0].current] + [s.chosen for s in steps if s.chosen is not None]
 
 
-def as_json(steps: Sequence[Step], cohort: Cohort, start: str) -> dict:
+def as_json(steps: Sequence[Step], cohort: ImpactPanel, start: str) -> dict:
     rungs = ladder(steps)
     out_rungs = [r.as_json(rungs[k - 1].bic if k else None) for k, r in enumerate(rungs)]
     tried = [{"rung": k, "from": s.current.spec,
@@ -413,53 +408,6 @@ def as_json(steps: Sequence[Step], cohort: Cohort, start: str) -> dict:
             "baseline": {"law": start, "objective": "Err_RMSE", "value": rungs[0].mean("Err_RMSE") if rungs else None},
             "ladder": out_rungs, "steps": tried, "suggestions": suggestions,
             "best": rungs[-1].spec if rungs else start}
-
-
-def _config_with_laws(cfg: StudyConfig, laws: list[str], path: Path, store: Path) -> str:
-    """The study config YAML with ``impact.laws`` = the ladder, fitted; paths re-rooted;
-    its output is ``store``, the store diagnosed."""
-    raw = rerooted(cfg, path, store)
-    section = raw.get("impact") or {}
-    raw["impact"] = {**section, "laws": list(laws), "fit": True}
-    header = (f"# {cfg.study}: written by 'seatfit diagnose': impact.laws is the error ladder "
-              f"{' -> '.join(laws)}, fitted\n")
-    return header + yaml.safe_dump(raw, sort_keys=False)
-
-
-def run_diagnose(config_path: str | Path, model: str | None = None, store: str | Path | None = None,
-                 write_config: str | Path | None = None, participants: Iterable[str] | None = None,
-                 argv: list[str] | None = None, progress=None) -> dict:
-    """Config -> the impact error ladder (JSON-able); recorded in the store's /diagnoses.
-
-    ``model`` is the law to start from (default: the first of ``impact.laws``);
-    ``participants`` restricts the search to some ids; ``write_config`` writes the
-    config with ``impact.laws`` set to the ladder and ``impact.fit: true``.
-    """
-    cfg = load_config(config_path)
-    impact_quantity(cfg)
-    store = Path(store) if store is not None else cfg.output
-    if store.exists():
-        check_store(store)              # fail before the work, not after it
-    start = str(model).strip() if model is not None else cfg.impact.laws[0]
-    _law(start)                         # an unknown law or effect fails here, before the work
-    start = "+".join([_parts(start)[0], *_parts(start)[1]])
-    corridors = estimate_impacts(cfg, participants)
-    table = read_participants(impact_quantity(cfg).impact.participants)
-    cohort = Cohort(tuple(corridors), tuple(corridors.values()), tuple(table[p] for p in corridors))
-    steps = search(cohort, start, progress=progress)
-    out = as_json(steps, cohort, start)
-    laws = [r["law"] for r in out["ladder"]]
-    text = _config_with_laws(cfg, laws, Path(write_config), store) if write_config is not None else None
-    with transaction(store, study=cfg.study, config_text=cfg.text) as f:
-        group = f.require_group("diagnoses")
-        diag = group.create_group(f"{len(group) + 1:03d}")
-        diag.attrs.update({"kind": "impact", "json": json.dumps(out)})
-        write_provenance(f, "diagnose", [cfg.path], cfg.impact.seed, argv)
-        if text is not None:        # inside the transaction: if it fails, the store is kept
-            write_atomic(write_config, text)
-    if text is not None:
-        out["config"] = str(write_config)
-    return out
 
 
 def _num(x, digits: int = 1) -> str:

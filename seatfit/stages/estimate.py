@@ -1,0 +1,171 @@
+"""The estimate stage: raw logs -> /spectra (FRFs with coherence and random error).
+
+Everything is computed in memory first and the store written last, in one transaction,
+so bad input never creates or changes a store.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from ..config import QuantitySpec, SessionSpec, StudyConfig, load_config
+from ..errors import ConfigError, DataError
+from ..io.logs import Log, common_clock, make_channel, read_log, si_units
+from ..io.store import check_store, transaction, write_provenance
+from ..spectral.frf import FRF, noverlap_for, nperseg_for
+from ..spectral.quality import check_apparent_mass, warnings_for
+from ..spectral.quantities import Settings, estimate_quantity
+from .records import write_spectra
+
+# SI units each role of a quantity must have
+ROLE_UNITS = {
+    ("transmissibility", "input"): "m/s^2", ("transmissibility", "output"): "m/s^2",
+    ("apparent_mass", "acceleration"): "m/s^2", ("apparent_mass", "force"): "N",
+}
+
+
+def frf_quantities(cfg: StudyConfig) -> list[QuantitySpec]:
+    """The quantities estimated as FRFs (impact quantities have their own stage)."""
+    return [q for q in cfg.estimate.quantities if q.kind != "impact"]
+
+
+def _check_units(cfg: StudyConfig) -> None:
+    problems = []
+    for q in frf_quantities(cfg):
+        roles = (("input", q.input), ("output", q.output)) if q.kind == "transmissibility" \
+            else (("acceleration", q.input), ("force", q.output))
+        for role, name in roles:
+            have, _ = si_units(cfg.channels[name])
+            need = ROLE_UNITS[(q.kind, role)]
+            if have != need:
+                problems.append(f"estimate.quantities[{q.name}].{role}: channel '{name}' is in "
+                                f"{cfg.channels[name].units} but a {q.kind} {role} must be "
+                                f"convertible to {need}")
+    if problems:
+        raise ConfigError(f"{cfg.path}: " + "; ".join(problems))
+
+
+def _settings(cfg: StudyConfig) -> Settings:
+    e = cfg.estimate
+    return Settings(window=e.window, overlap=e.overlap, estimator=e.estimator,
+                    detrend=e.detrend, segment_s=e.segment_s, averages=e.averages)
+
+
+def _band(cfg: StudyConfig, q: QuantitySpec, fs: float, where: str) -> tuple[float, float]:
+    band, key = (q.band_hz, f"estimate.quantities[{q.name}].band_hz") if q.band_hz \
+        else (cfg.estimate.band_hz, "estimate.band_hz")
+    nyquist = fs / 2.0
+    if band is None:
+        return 0.0, nyquist
+    if band[1] > nyquist:
+        raise ConfigError(f"{cfg.path}: {key}: upper limit {band[1]:g} Hz is above the Nyquist "
+                          f"frequency {nyquist:g} Hz of {where} (sampled at {fs:g} Hz); "
+                          "lower it")
+    return band
+
+
+def _quantity_frf(cfg: StudyConfig, session: SessionSpec, q: QuantitySpec,
+                  logs: dict[str, Log]) -> tuple[FRF, dict, dict | None]:
+    where = f"session '{session.id}', quantity '{q.name}'"
+    specs = [cfg.channels[q.input], cfg.channels[q.output]]
+    channels = [make_channel(s, logs[s.log]) for s in specs]
+    fs, (x, y), skew = common_clock(channels, where)
+    settings = _settings(cfg)
+    lo, hi = _band(cfg, q, fs, where)
+    nperseg = nperseg_for(len(x), fs=fs, overlap=settings.overlap,
+                          segment_s=settings.segment_s, averages=settings.averages)
+    if nperseg > len(x) or nperseg < 8:
+        raise DataError(f"{where}: the record is {len(x) / fs:.2f} s at {fs:g} Hz, too short "
+                        f"for segments of {nperseg / fs:.2f} s; record longer or reduce "
+                        "estimate.segment_s / estimate.averages")
+    frf = estimate_quantity(q.kind, x, y, fs=fs, settings=settings,
+                            plate_mass_kg=q.plate_mass_kg).band(lo, hi)
+    halves = _halves(q, x, y, fs, nperseg, settings, lo, hi)
+    if q.kind == "apparent_mass":
+        check_apparent_mass(where, frf, q.output)
+    warnings = warnings_for(where, {q.input: x, q.output: y}, frf)
+    if len(frf.freq_hz) == 0:
+        raise ConfigError(f"{cfg.path}: band [{lo:g}, {hi:g}] Hz of {where} holds no frequency "
+                          f"line at the resolution {fs / nperseg:g} Hz; widen the band")
+    attrs = {
+        "kind": q.kind, "input": q.input, "output": q.output, "plate_mass_kg": q.plate_mass_kg,
+        "window": settings.window, "segment": nperseg, "segment_s": nperseg / fs,
+        "overlap": noverlap_for(nperseg, settings.overlap), "estimator": settings.estimator,
+        "detrend": settings.detrend, "fs": fs, "df_hz": fs / nperseg, "band_hz": [lo, hi],
+        "duration_s": len(x) / fs, "clock_skew_s": skew,
+        "resampled_logs": ",".join(sorted(n for n in {s.log for s in specs} if logs[n].resampled)),
+        "warnings": warnings,
+    }
+    return frf, attrs, halves
+
+
+def _halves(q: QuantitySpec, x, y, fs, nperseg, settings: Settings, lo, hi) -> dict | None:
+    """The FRF of each half of the record (same segment length), for the stationarity check."""
+    half = len(x) // 2
+    if half < 2 * nperseg:
+        return None
+    s = dataclasses.replace(settings, segment_s=nperseg / fs, averages=None)
+    out = {}
+    for name, sl in (("first", slice(0, half)), ("second", slice(half, 2 * half))):
+        f = estimate_quantity(q.kind, x[sl], y[sl], fs=fs, settings=s,
+                              plate_mass_kg=q.plate_mass_kg).band(lo, hi)
+        out[name] = {"H": f.H, "random_error": f.random_error}
+    return out
+
+
+def compute_spectra(cfg: StudyConfig) -> tuple[dict[str, dict[str, tuple]], list[Path]]:
+    """Every session's quantities, in memory: ({session: {quantity: (FRF, attrs, halves)}},
+    inputs)."""
+    _check_units(cfg)
+    quantities = frf_quantities(cfg)
+    if not quantities:
+        raise ConfigError(f"{cfg.path}: estimate.quantities: only impact quantities here; "
+                          "run 'seatfit impact' for them")
+    results, inputs = {}, []
+    for session in cfg.sessions:
+        needed: dict[str, set[str]] = {}
+        for q in quantities:
+            for name in (q.input, q.output):
+                ch = cfg.channels[name]
+                needed.setdefault(ch.log, set()).add(ch.column)
+        logs = {name: read_log(session.logs[name], sorted(cols)) for name, cols in needed.items()}
+        inputs += [session.logs[name].path for name in needed]
+        results[session.id] = {q.name: _quantity_frf(cfg, session, q, logs)
+                               for q in quantities}
+    return results, inputs
+
+
+def _summary(frf: FRF, attrs: dict) -> dict:
+    return {"band_hz": [float(frf.freq_hz[0]), float(frf.freq_hz[-1])],
+            "df_hz": float(attrs["df_hz"]), "n_avg": int(frf.n_avg),
+            "coherence_min": float(np.min(frf.coherence)),
+            "coherence_median": float(np.median(frf.coherence))}
+
+
+def estimate(config_path: str | Path, out: str | Path | None = None, force: bool = False,
+             argv: list[str] | None = None, check=None) -> dict:
+    """Raw logs -> /spectra of the store. Returns the summary the CLI prints.
+
+    ``check`` (optional) is called with the new spectra, {session: {quantity: FRF}},
+    before anything is written: 'seatfit run' plans its fits there, so a bad fit
+    config fails before the store is created or changed.
+    """
+    cfg = load_config(config_path)
+    store = Path(out) if out is not None else cfg.output
+    if store.exists():
+        check_store(store)          # fail before the work, not after it
+    results, inputs = compute_spectra(cfg)
+    if check is not None:
+        check({sid: {q: frf for q, (frf, _, _) in qs.items()} for sid, qs in results.items()})
+    with transaction(store, study=cfg.study, config_text=cfg.text, replace=("spectra",),
+                     force=force) as f:
+        write_spectra(f, results)
+        write_provenance(f, "estimate", [cfg.path, *inputs], cfg.fit.seed, argv)
+    return {"store": str(store),
+            "sessions": {sid: {q: _summary(frf, attrs) for q, (frf, attrs, _) in qs.items()}
+                         for sid, qs in results.items()},
+            "warnings": [w for qs in results.values() for _, attrs, _ in qs.values()
+                         for w in attrs["warnings"]]}
