@@ -53,11 +53,16 @@ def test_lateral_parameters_carry_table3_values_and_units():
      "parameters.k9: unused parameter"),
     (lambda d: d.update(coordinates=["y1", "y2", "y3", "y4"]),
      "coordinates.y4: no body uses this coordinate"),
-    (lambda d: d["parameters"]["k1"].update(bounds=[5, 1]), "parameters.k1.bounds: lo=5"),
+    (lambda d: d["parameters"]["k1"].update(bounds=[5, 1]),
+     "parameters.k1.bounds: needs low < high, got [5, 1]; give them in increasing order"),
+    (lambda d: d["parameters"]["k1"].update(bounds=[25090, 25090]),
+     "parameters.k1.bounds: needs low < high, got [25090, 25090]; for a fixed value give "
+     "vary: false with bounds around it"),
     (lambda d: d["parameters"]["k1"].update(value=1e9), "outside bounds"),
     (lambda d: d["outputs"].update(bad={"kind": "transmissibility", "body": "m7"}),
      "outputs.bad.body: undefined body or point 'm7'"),
     (lambda d: d.update(colour="red"), "colour: unknown key"),
+    (lambda d: d.update(paramters={}), "paramters: unknown key (did you mean 'parameters'?)"),
     (lambda d: d["elements"].append({"type": "spring_damper", "between": ["base", "frame"],
                                      "k": "k1"}), "both ends (base, frame) are prescribed"),
 ])

@@ -13,4 +13,4 @@ edit:
 - config: {model.name: bad.yaml}
 run: [fit, '{config}']
 exit: 1
-message: 'bad.yaml: parameters.m.bounds: lo=2.0 must not exceed hi=0.0'
+message: 'bad.yaml: parameters.m.bounds: needs low < high, got [2, 0]; give them in increasing order'
