@@ -9,7 +9,6 @@ mappings here and validated by their stage.
 
 from __future__ import annotations
 
-import difflib
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,6 +16,7 @@ from typing import Any
 
 import yaml
 
+from .checks import bounds_problem, closest
 from .errors import ConfigError
 
 TOP_KEYS = ("study", "output", "sessions", "channels", "estimate", "model", "fit", "report", "impact")
@@ -187,12 +187,6 @@ class StudyConfig:
         raise KeyError(name)
 
 
-def closest(word: str, choices) -> str:
-    """' (did you mean X?)' when a close match exists, else ''."""
-    match = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=0.6)
-    return f" (did you mean '{match[0]}'?)" if match else ""
-
-
 class _Collector:
     """Collects validation problems; each is 'key: what is wrong; what to do'."""
 
@@ -250,15 +244,16 @@ class _Collector:
             return None
         return value
 
-    def pair(self, key: str, value, what: str = "[low, high]"):
-        """A (low, high) pair of numbers with low < high, or None (problem recorded)."""
+    def pair(self, key: str, value, what: str = "[low, high]", fixed: str | None = None):
+        """A (low, high) pair of numbers with low < high, or None (problem recorded);
+        ``fixed``: the advice for low == high (see `checks.bounds_problem`)."""
         if (not isinstance(value, (list, tuple)) or len(value) != 2
                 or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)):
             self.add(key, f"must be {what}, got {value!r}")
             return None
         lo, hi = float(value[0]), float(value[1])
-        if not lo < hi:
-            self.add(key, f"needs low < high, got [{lo:g}, {hi:g}]; give them in increasing order")
+        if problem := bounds_problem(lo, hi, fixed):
+            self.add(key, problem)
             return None
         return (lo, hi)
 
@@ -566,7 +561,8 @@ def _model(c: _Collector, raw, base: Path) -> ModelSection:
         effects = []
     bounds = {}
     for pname, pair in c.mapping("model.bounds", raw.get("bounds") or {}).items():
-        b = c.pair(f"model.bounds.{pname}", pair)
+        b = c.pair(f"model.bounds.{pname}", pair,
+                   fixed=f"for a fixed value give model.fixed.{pname}")
         if b is not None:
             bounds[str(pname)] = b
     linearisation = c.choice("model.linearisation",

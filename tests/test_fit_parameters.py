@@ -20,9 +20,10 @@ def test_parameter_holds_value_bounds_units():
     assert (p.value, p.bounds, p.units, p.vary) == (2e4, (1e3, 1e5), "N/m", True)
 
 
-@pytest.mark.parametrize("lo, hi", [(1e5, 1e3), (1e3, 1e3)])
-def test_reversed_or_empty_bounds_are_an_error(lo, hi):
-    with pytest.raises(FitError, match="lo < hi"):
+@pytest.mark.parametrize("lo, hi, todo", [(1e5, 1e3, "give them in increasing order"),
+                                          (1e3, 1e3, "for a fixed value give vary: false")])
+def test_reversed_or_empty_bounds_are_an_error(lo, hi, todo):
+    with pytest.raises(FitError, match=f"parameter k1 bounds: needs low < high, got .*; {todo}"):
         Parameter("k1", 2e4, lo, hi)
 
 
@@ -52,8 +53,10 @@ def test_apply_config_fixes_and_rebounds():
 
 
 def test_config_bounds_reversed_name_the_key():
-    with pytest.raises(FitError, match=r"model\.bounds\.k1=\[50000, 5000\] needs lo < hi"):
+    with pytest.raises(FitError, match=r"model\.bounds\.k1: needs low < high, got \[50000, 5000\]"):
         ParameterSet.from_spec(SPEC).apply_config(bounds={"k1": [5e4, 5e3]})
+    with pytest.raises(FitError, match=r"model\.bounds\.k1: .*; for a fixed value give model\.fixed\.k1"):
+        ParameterSet.from_spec(SPEC).apply_config(bounds={"k1": [2e4, 2e4]})
 
 
 def test_config_bounds_that_exclude_the_value_are_an_error():

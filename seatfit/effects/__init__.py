@@ -6,7 +6,7 @@ the extended spec; ``parse_effect("attached_mass:at=base,f0_hz=22")`` reads the 
 
 from __future__ import annotations
 
-from ..config import closest
+from ..checks import closest
 from ..errors import ConfigError, ModelError
 from .catalog import EFFECTS, Effect
 

@@ -1,8 +1,9 @@
 """Fit parameters: a value with bounds, a vary flag and units (after lmfit's Parameter).
 
 Bounds and units live on the parameter, never in the optimiser. A value outside its
-bounds, or bounds with ``lo >= hi``, is an error (:class:`~seatfit.errors.FitError`);
-nothing is ever clamped or swapped silently.
+bounds, or bounds with ``lo >= hi`` (:func:`seatfit.checks.bounds_problem`; a fixed
+parameter has ``vary=False``), is an error (:class:`~seatfit.errors.FitError`); nothing
+is ever clamped or swapped silently.
 
 The config's ``model.fixed`` (parameter -> value) and ``model.bounds``
 (parameter -> ``[lo, hi]``) are applied with :meth:`ParameterSet.apply_config`.
@@ -13,13 +14,13 @@ by every registry in :mod:`seatfit.fit` (objectives, optimisers, options).
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
 
+from seatfit.checks import FIXED, bounds_problem, close_match
 from seatfit.errors import FitError
 
 __all__ = ["Parameter", "ParameterSet", "choice_error"]
@@ -45,8 +46,8 @@ def choice_error(key: str, value: object, choices: Iterable[str], what: str = "n
         ``"<key>: unknown <what> 'x'; valid: a, b, c (closest: 'b')"``.
     """
     choices = sorted(choices)
-    close = difflib.get_close_matches(str(value), choices, n=1, cutoff=0.5)
-    hint = f" (closest: {close[0]!r})" if close else ""
+    close = close_match(value, choices)
+    hint = f" (closest: {close!r})" if close is not None else ""
     return FitError(f"{key}: unknown {what} {value!r}; valid: {', '.join(choices)}{hint}")
 
 
@@ -104,11 +105,9 @@ class Parameter:
         object.__setattr__(self, "hi", _as_float(f"{where}.bounds[1]", self.hi))
         if not math.isfinite(self.value):
             raise FitError(f"{where}: value={self.value} must be finite")
-        if not self.lo < self.hi:
-            raise FitError(
-                f"{where}: bounds [{self.lo:g}, {self.hi:g}] need lo < hi; "
-                "give them in increasing order"
-            )
+        if problem := bounds_problem(self.lo, self.hi):
+            raise FitError(f"{self.key}.bounds: {problem}" if self.key else
+                           f"parameter {self.name} bounds: {problem}")
         if not self.lo <= self.value <= self.hi:
             raise FitError(
                 f"{where}: value={self.value:g} lies outside its bounds "
@@ -201,7 +200,7 @@ class ParameterSet(Mapping[str, Parameter]):
             where = f"{key}.bounds.{name}"
             if name not in items:
                 raise choice_error(f"{key}.bounds", name, items, "parameter")
-            lo, hi = _bounds_pair(where, pair)
+            lo, hi = _bounds_pair(where, pair, f"for a fixed value give {key}.fixed.{name}")
             items[name] = _replace(items[name], where, lo=lo, hi=hi)
         for name, value in (fixed or {}).items():
             where = f"{key}.fixed.{name}"
@@ -301,13 +300,13 @@ class ParameterSet(Mapping[str, Parameter]):
         return f"ParameterSet({body})"
 
 
-def _bounds_pair(where: str, pair: object) -> tuple[float, float]:
+def _bounds_pair(where: str, pair: object, fixed: str = FIXED) -> tuple[float, float]:
     if isinstance(pair, (str, bytes)) or not isinstance(pair, Sequence) or len(pair) != 2:
         raise FitError(f"{where}={pair!r} must be a pair [lo, hi]")
     lo = -math.inf if pair[0] is None else _as_float(f"{where}[0]", pair[0])
     hi = math.inf if pair[1] is None else _as_float(f"{where}[1]", pair[1])
-    if not lo < hi:
-        raise FitError(f"{where}=[{lo:g}, {hi:g}] needs lo < hi; give the bounds in increasing order")
+    if problem := bounds_problem(lo, hi, fixed):
+        raise FitError(f"{where}: {problem}")
     return lo, hi
 
 

@@ -15,7 +15,8 @@ import numpy as np
 import pandas as pd
 from scipy import signal
 
-from ..config import ChannelSpec, LogSpec, closest
+from ..checks import closest
+from ..config import ChannelSpec, LogSpec
 from ..errors import ConfigError, DataError
 
 G0 = 9.80665  # standard gravity, m/s^2

@@ -48,6 +48,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from seatfit.checks import bounds_problem
 from seatfit.errors import ModelError
 
 __all__ = [
@@ -147,8 +148,8 @@ class ImpactParameter:
 
     def __post_init__(self):
         lo, hi = self.bounds
-        if not lo < hi:
-            raise ModelError(f"parameter {self.name}: bounds [{lo:g}, {hi:g}] need lo < hi")
+        if problem := bounds_problem(lo, hi):
+            raise ModelError(f"parameter {self.name} bounds: {problem}")
         if not lo <= self.value <= hi:
             raise ModelError(f"parameter {self.name}: value {self.value:g} outside its bounds "
                              f"[{lo:g}, {hi:g}]")
