@@ -3,12 +3,13 @@
 `load_config` reads the file, validates every section it knows and collects *all*
 problems before raising one `ConfigError` that lists them, each naming its key
 (``estimate.band_hz``) and what to do. Paths resolve relative to the config file.
-Sections handled by later stages (``model``, ``fit``, ``report``) are kept as plain
-mappings here and validated by their stage.
+What needs the model or a registry (parameter names, optimizer options) is checked by the
+stage that loads it.
 """
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,6 +35,11 @@ IMPACT_KEYS = ("laws", "effects", "fit", "optimizer", "seed")
 MODEL_KEYS = ("name", "effects", "fixed", "bounds", "initial", "linearisation")
 FIT_KEYS = ("targets", "target_sets", "objective", "objective_options", "weights", "optimizer", "options",
             "seed", "per", "models", "compare_default")
+REPORT_KEYS = ("formats", "coherence_min", "cohort", "fit_sections")
+REPORT_FORMATS = ("md", "html")
+COHORT_KEYS = ("quantity", "exclude_outliers", "outlier_z", "cases", "factor", "alpha")
+# the report.cohort numbers: each in the open interval (lo, hi)
+COHORT_LIMITS = {"factor": (0.0, 1.0), "outlier_z": (0.0, math.inf), "alpha": (0.0, 1.0)}
 WEIGHTS = ("none", "random_error", "inverse_variance")
 # frequency-domain evaluation of softening springs (seatfit.models.nonlinear)
 LINEARISATIONS = ("gaussian", "envelope")
@@ -167,6 +173,20 @@ class ImpactSection:
 
 
 @dataclass(frozen=True)
+class ReportSection:
+    """The ``report:`` section, checked.
+
+    ``cohort``: the ``report.cohort`` options given, and always ``quantity`` (default: the
+    first fit target); `seatfit.cohort.stats.report_options` adds the statistics' defaults.
+    """
+
+    formats: tuple[str, ...] | None = None     # None: every format
+    coherence_min: float = 0.8
+    fit_sections: bool = True
+    cohort: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
 class StudyConfig:
     path: Path                     # the config file itself
     text: str                      # its YAML text, stored as provenance
@@ -177,7 +197,7 @@ class StudyConfig:
     estimate: EstimateSpec
     model: ModelSection = field(default_factory=ModelSection)
     fit: FitSection = field(default_factory=FitSection)
-    report: dict[str, Any] = field(default_factory=dict)
+    report: ReportSection = field(default_factory=ReportSection)
     impact: ImpactSection = field(default_factory=ImpactSection)
 
     def quantity(self, name: str) -> QuantitySpec:
@@ -310,7 +330,7 @@ def parse_config(raw: dict, path: Path, text: str = "") -> StudyConfig:
                 break
     model = _model(c, raw.get("model"), base)
     fit = _fit(c, raw.get("fit"), estimate)
-    report = c.mapping("report", raw.get("report") or {})
+    report = _report(c, raw.get("report"), estimate, fit)
     impact = _impact(c, raw.get("impact"))
     c.raise_if_any()
     return StudyConfig(path=path, text=text, study=study, output=Path(os.path.normpath(base / output)),
@@ -631,6 +651,70 @@ def _fit(c: _Collector, raw, estimate: EstimateSpec) -> FitSection:
                       defaults.compare_default if compare is None else compare)
 
 
+def report_formats(value) -> tuple[tuple[str, ...], str]:
+    """The report formats ``value`` names (a name, comma-separated names or a list), in
+    order, and what is wrong with it ('' if nothing)."""
+    items = list(value) if isinstance(value, (list, tuple)) else [value]
+    names = [str(v).strip() for item in items for v in str(item).split(",") if str(v).strip()]
+    bad = [n for n in names if n not in REPORT_FORMATS]
+    if bad or not names:
+        return (), (f"{', '.join(bad) or 'nothing'} is not a report format; "
+                    f"choose from {', '.join(REPORT_FORMATS)}")
+    return tuple(dict.fromkeys(names)), ""
+
+
+def _report(c: _Collector, raw, estimate: EstimateSpec, fit: FitSection) -> ReportSection:
+    raw = c.mapping("report", raw or {})
+    c.unknown_keys("report", raw, REPORT_KEYS)
+    d = ReportSection()
+    formats = None
+    if "formats" in raw:
+        formats, problem = report_formats(raw["formats"])
+        if problem:
+            c.add("report.formats", problem)
+    coh = raw.get("coherence_min", d.coherence_min)
+    if isinstance(coh, bool) or not isinstance(coh, (int, float)) or not 0 <= coh <= 1:
+        c.add("report.coherence_min", f"{coh!r} must be a number between 0 and 1")
+        coh = d.coherence_min
+    sections = c.typed("report.fit_sections", raw.get("fit_sections", d.fit_sections), bool)
+    return ReportSection(formats or None, float(coh),
+                         d.fit_sections if sections is None else sections,
+                         _cohort(c, raw.get("cohort"), estimate, fit))
+
+
+def _cohort(c: _Collector, raw, estimate: EstimateSpec, fit: FitSection) -> dict[str, Any]:
+    """``report.cohort``: the options given, checked, and the quantity."""
+    raw = c.mapping("report.cohort", raw or {})
+    c.unknown_keys("report.cohort", raw, COHORT_KEYS)
+    names = [q.name for q in estimate.quantities if q.kind != "impact"]
+    quantity = raw.get("quantity")
+    if quantity is None:
+        quantity = fit.targets[0].quantity if fit.targets else (names or [""])[0]
+    if quantity not in names and (quantity or "quantity" in raw):
+        c.add("report.cohort.quantity", f"'{quantity}' is not a quantity of the config"
+                                        f"{closest(quantity, names)}")
+    out: dict[str, Any] = {"quantity": str(quantity)}
+    if "cases" in raw:
+        cases = raw["cases"] or {}
+        if isinstance(cases, dict) and all(isinstance(v, list) for v in cases.values()):
+            out["cases"] = cases
+        else:
+            c.add("report.cohort.cases", "map each case name to a list of stiffness "
+                                         "parameters, e.g. {case1: [k1, k2]}")
+    for key, (lo, hi) in COHORT_LIMITS.items():
+        if key in raw:
+            v = raw[key]
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo < v < hi:
+                c.add(f"report.cohort.{key}", f"{v!r} must be a number in ({lo:g}, {hi:g})")
+            else:
+                out[key] = float(v)
+    if "exclude_outliers" in raw:
+        exclude = c.typed("report.cohort.exclude_outliers", raw["exclude_outliers"], bool)
+        if exclude is not None:
+            out["exclude_outliers"] = exclude
+    return out
+
+
 def rerooted(cfg: StudyConfig, path: Path, store: Path | None = None) -> dict:
     """The config as raw YAML data, for writing a new config at ``path``: every file it
     names (output, session logs, participants tables, a model file) re-rooted relative to
@@ -650,3 +734,4 @@ def rerooted(cfg: StudyConfig, path: Path, store: Path | None = None) -> dict:
     if isinstance(name, str) and (name.endswith((".yaml", ".yml")) or "/" in name):
         model["name"] = rel(name)
     return raw
+

@@ -62,3 +62,30 @@ def test_target_sets_are_parsed_and_exclusive_with_targets(study):
         load_config(with_sections(study, fit={"targets": ["am"], "target_sets": [["am"]]}))
     with pytest.raises(ConfigError, match=r"fit.target_sets\[1\]\[0\]: 'tors' names no quantity"):
         load_config(with_sections(study, fit={"target_sets": [["am"], ["tors"]]}))
+
+
+def test_report_problems_are_listed_with_the_others_at_load(study):
+    path, config = study
+    config["report"] = {"colour": "red", "cohort": {"exclude_outlier": True}}
+    config["fit"] = {"targets": ["am"], "optimiser": "gradient"}
+    with pytest.raises(ConfigError) as info:
+        load_config(write_config(path, config))
+    message = str(info.value)
+    assert "3 problems in the config" in message and "\n" not in message
+    for part in ("report.colour: unknown key",
+                 "report.cohort.exclude_outlier: unknown key (did you mean 'exclude_outliers'?)",
+                 "fit.optimiser: unknown key (did you mean 'optimizer'?)"):
+        assert part in message
+
+
+def test_the_report_section_is_parsed(study):
+    path, config = study
+    config["report"] = {"formats": "html, md", "coherence_min": 0.9,
+                        "cohort": {"factor": 0.5, "cases": {"legs": ["k2"]}}}
+    config["fit"] = {"targets": ["torso"]}
+    report = load_config(write_config(path, config)).report
+    assert (report.formats, report.coherence_min, report.fit_sections) == (("html", "md"), 0.9, True)
+    assert report.cohort == {"quantity": "torso", "factor": 0.5, "cases": {"legs": ["k2"]}}
+    del config["report"]
+    default = load_config(with_sections(study, fit={"targets": ["am"]})).report
+    assert (default.formats, default.cohort) == (None, {"quantity": "am"})

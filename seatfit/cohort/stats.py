@@ -374,48 +374,11 @@ def cohort_statistics(sessions: Sequence, spectra: Mapping[str, Mapping], result
     return out
 
 
-REPORT_KEYS = ("quantity", "exclude_outliers", "outlier_z", "cases", "factor", "alpha")
-
-
 def report_options(cfg) -> dict:
-    """The ``report.cohort`` mapping of a study config, checked, with defaults.
-
-    ``quantity`` (default: the first fit target), ``exclude_outliers`` (false: outliers are
-    listed, not excluded), ``outlier_z`` (3.5), ``cases`` ({name: [stiffness, ...]}),
-    ``factor`` (0.7: a 30 % reduction) and ``alpha`` (0.05).
+    """The ``report.cohort`` options of a study config (checked when it was loaded,
+    `seatfit.config.ReportSection`) with the defaults: ``exclude_outliers`` false
+    (outliers are listed, not excluded), ``outlier_z`` 3.5, ``cases`` {}, ``factor`` 0.7
+    (a 30 % reduction) and ``alpha`` 0.05.
     """
-    from ..config import closest
-    from ..errors import ConfigError
-
-    raw = (cfg.report or {}).get("cohort") or {}
-    if not isinstance(raw, dict):
-        raise ConfigError(f"{cfg.path}: report.cohort: must be a mapping with keys "
-                          f"{', '.join(REPORT_KEYS)}")
-    bad = [k for k in raw if k not in REPORT_KEYS]
-    if bad:
-        raise ConfigError(f"{cfg.path}: report.cohort.{bad[0]}: unknown key"
-                          f"{closest(bad[0], REPORT_KEYS)}; allowed: {', '.join(REPORT_KEYS)}")
-    names = [q.name for q in cfg.estimate.quantities if q.kind != "impact"]
-    quantity = raw.get("quantity")
-    if quantity is None:
-        quantity = cfg.fit.targets[0].quantity if cfg.fit.targets else (names or [""])[0]
-    if quantity not in names and (quantity or "quantity" in raw):
-        raise ConfigError(f"{cfg.path}: report.cohort.quantity: '{quantity}' is not a quantity "
-                          f"of the config{closest(quantity, names)}")
-    cases = raw.get("cases") or {}
-    if not isinstance(cases, dict) or not all(isinstance(v, list) for v in cases.values()):
-        raise ConfigError(f"{cfg.path}: report.cohort.cases: map each case name to a list of "
-                          "stiffness parameters, e.g. {case1: [k1, k2]}")
-    limits = {"factor": (DEFAULT_CASE_FACTOR, 0.0, 1.0), "outlier_z": (OUTLIER_Z, 0.0, math.inf),
-              "alpha": (0.05, 0.0, 1.0)}
-    numbers = {}
-    for key, (default, lo, hi) in limits.items():
-        v = raw.get(key, default)
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo < v < hi:
-            raise ConfigError(f"{cfg.path}: report.cohort.{key}: {v!r} must be a number in "
-                              f"({lo:g}, {hi:g})")
-        numbers[key] = float(v)
-    if not isinstance(raw.get("exclude_outliers", False), bool):
-        raise ConfigError(f"{cfg.path}: report.cohort.exclude_outliers: must be true or false")
-    return {"quantity": str(quantity), "exclude_outliers": raw.get("exclude_outliers", False),
-            "cases": cases, **numbers}
+    return {"exclude_outliers": False, "outlier_z": OUTLIER_Z, "cases": {},
+            "factor": DEFAULT_CASE_FACTOR, "alpha": 0.05, **cfg.report.cohort}

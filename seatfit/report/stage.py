@@ -16,7 +16,8 @@ from pathlib import Path
 
 import yaml
 
-from ..config import load_config
+from ..config import REPORT_FORMATS as FORMATS
+from ..config import load_config, report_formats
 from ..errors import ConfigError, SeatfitError, StoreError
 from ..io.files import write_atomic
 from ..io.store import check_store, read_group
@@ -29,36 +30,7 @@ from ..fit.problem import resolve_output
 from .cohort import cohort_statistics
 from .data import fits_from_tree
 
-FORMATS = ("md", "html")
-REPORT_KEYS = ("formats", "coherence_min", "cohort", "fit_sections")
-
-
-def _formats(value, where: str) -> tuple[str, ...]:
-    items = [value] if isinstance(value, str) else list(value)
-    names = [str(v).strip() for item in items for v in str(item).split(",") if str(v).strip()]
-    bad = [n for n in names if n not in FORMATS]
-    if bad or not names:
-        raise ConfigError(f"{where}: {', '.join(bad) or 'nothing'} is not a report format; "
-                          f"choose from {', '.join(FORMATS)}")
-    return tuple(dict.fromkeys(names))
-
-
-def _report_section(cfg) -> tuple[tuple[str, ...] | None, float, bool]:
-    section = dict(cfg.report or {})
-    unknown = sorted(set(section) - set(REPORT_KEYS))
-    if unknown:
-        raise ConfigError(f"{cfg.path}: report.{unknown[0]}: unknown key; expected one of "
-                          f"{', '.join(REPORT_KEYS)}")
-    formats = (_formats(section["formats"], f"{cfg.path}: report.formats")
-               if "formats" in section else None)
-    coh = section.get("coherence_min", 0.8)
-    if isinstance(coh, bool) or not isinstance(coh, (int, float)) or not 0 <= coh <= 1:
-        raise ConfigError(f"{cfg.path}: report.coherence_min: {coh!r} must be a number "
-                          "between 0 and 1")
-    sections = section.get("fit_sections", True)
-    if not isinstance(sections, bool):
-        raise ConfigError(f"{cfg.path}: report.fit_sections: {sections!r} must be true or false")
-    return formats, float(coh), sections
+__all__ = ["FORMATS", "report"]
 
 
 def _sessions(cfg, root_attrs: dict) -> tuple[dict, dict]:
@@ -162,9 +134,12 @@ def report(config_path, fit=None, all=False, out=None, formats=None, store=None)
     dict with ``out``, ``markdown`` and ``html`` (paths or None), ``figures`` (paths),
     ``fits`` (the ids reported) and ``impact`` (whether the pelvis-impact results are in).
     """
-    cfg = load_config(config_path)
-    cfg_formats, coherence_min, fit_sections = _report_section(cfg)
-    formats = _formats(formats, "--format") if formats is not None else (cfg_formats or FORMATS)
+    cfg = load_config(config_path)          # the report section is checked there
+    if formats is not None:
+        formats, problem = report_formats(formats)
+        if problem:
+            raise ConfigError(f"--format: {problem}")
+    formats = formats or cfg.report.formats or FORMATS
     wanted = [fit] if isinstance(fit, str) else list(fit or [])
     if wanted and all:
         raise ConfigError("--fit and --all exclude each other; give one")
@@ -195,8 +170,8 @@ def report(config_path, fit=None, all=False, out=None, formats=None, store=None)
     inputs = document.Inputs(
         study=str(root.get("study", cfg.study)), store_name=store.name, spectra=spectra,
         fits=tuple(fits), selected=selected, magnitudes=magnitudes, subjects=subjects,
-        modes=modes, modes_note=notes, coherence_min=coherence_min, cohorts=cohorts,
-        fit_sections=fit_sections, impact=impact)
+        modes=modes, modes_note=notes, coherence_min=cfg.report.coherence_min,
+        cohorts=cohorts, fit_sections=cfg.report.fit_sections, impact=impact)
     doc = document.build(inputs)
     folder = Path(out) if out is not None else store.parent / f"{store.stem}-report"
     written = {"out": str(folder), "markdown": None, "html": None, "figures": [],
