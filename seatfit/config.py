@@ -3,13 +3,13 @@
 `load_config` reads the file, validates every section it knows and collects *all*
 problems before raising one `ConfigError` that lists them, each naming its key
 (``estimate.band_hz``) and what to do. Paths resolve relative to the config file.
-Sections handled by later stages (``model``, ``fit``, ``report``) are kept as plain
-mappings here and validated by their stage.
+What needs the model or a registry (parameter names, optimizer options) is checked by the
+stage that loads it.
 """
 
 from __future__ import annotations
 
-import difflib
+import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,6 +17,7 @@ from typing import Any
 
 import yaml
 
+from .checks import bounds_problem, closest
 from .errors import ConfigError
 
 TOP_KEYS = ("study", "output", "sessions", "channels", "estimate", "model", "fit", "report", "impact")
@@ -34,6 +35,11 @@ IMPACT_KEYS = ("laws", "effects", "fit", "optimizer", "seed")
 MODEL_KEYS = ("name", "effects", "fixed", "bounds", "initial", "linearisation")
 FIT_KEYS = ("targets", "target_sets", "objective", "objective_options", "weights", "optimizer", "options",
             "seed", "per", "models", "compare_default")
+REPORT_KEYS = ("formats", "coherence_min", "cohort", "fit_sections")
+REPORT_FORMATS = ("md", "html")
+COHORT_KEYS = ("quantity", "exclude_outliers", "outlier_z", "cases", "factor", "alpha")
+# the report.cohort numbers: each in the open interval (lo, hi)
+COHORT_LIMITS = {"factor": (0.0, 1.0), "outlier_z": (0.0, math.inf), "alpha": (0.0, 1.0)}
 WEIGHTS = ("none", "random_error", "inverse_variance")
 # frequency-domain evaluation of softening springs (seatfit.models.nonlinear)
 LINEARISATIONS = ("gaussian", "envelope")
@@ -167,6 +173,20 @@ class ImpactSection:
 
 
 @dataclass(frozen=True)
+class ReportSection:
+    """The ``report:`` section, checked.
+
+    ``cohort``: the ``report.cohort`` options given, and always ``quantity`` (default: the
+    first fit target); `seatfit.cohort.stats.report_options` adds the statistics' defaults.
+    """
+
+    formats: tuple[str, ...] | None = None     # None: every format
+    coherence_min: float = 0.8
+    fit_sections: bool = True
+    cohort: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
 class StudyConfig:
     path: Path                     # the config file itself
     text: str                      # its YAML text, stored as provenance
@@ -177,7 +197,7 @@ class StudyConfig:
     estimate: EstimateSpec
     model: ModelSection = field(default_factory=ModelSection)
     fit: FitSection = field(default_factory=FitSection)
-    report: dict[str, Any] = field(default_factory=dict)
+    report: ReportSection = field(default_factory=ReportSection)
     impact: ImpactSection = field(default_factory=ImpactSection)
 
     def quantity(self, name: str) -> QuantitySpec:
@@ -185,12 +205,6 @@ class StudyConfig:
             if q.name == name:
                 return q
         raise KeyError(name)
-
-
-def closest(word: str, choices) -> str:
-    """' (did you mean X?)' when a close match exists, else ''."""
-    match = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=0.6)
-    return f" (did you mean '{match[0]}'?)" if match else ""
 
 
 class _Collector:
@@ -250,15 +264,16 @@ class _Collector:
             return None
         return value
 
-    def pair(self, key: str, value, what: str = "[low, high]"):
-        """A (low, high) pair of numbers with low < high, or None (problem recorded)."""
+    def pair(self, key: str, value, what: str = "[low, high]", fixed: str | None = None):
+        """A (low, high) pair of numbers with low < high, or None (problem recorded);
+        ``fixed``: the advice for low == high (see `checks.bounds_problem`)."""
         if (not isinstance(value, (list, tuple)) or len(value) != 2
                 or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)):
             self.add(key, f"must be {what}, got {value!r}")
             return None
         lo, hi = float(value[0]), float(value[1])
-        if not lo < hi:
-            self.add(key, f"needs low < high, got [{lo:g}, {hi:g}]; give them in increasing order")
+        if problem := bounds_problem(lo, hi, fixed):
+            self.add(key, problem)
             return None
         return (lo, hi)
 
@@ -315,7 +330,7 @@ def parse_config(raw: dict, path: Path, text: str = "") -> StudyConfig:
                 break
     model = _model(c, raw.get("model"), base)
     fit = _fit(c, raw.get("fit"), estimate)
-    report = c.mapping("report", raw.get("report") or {})
+    report = _report(c, raw.get("report"), estimate, fit)
     impact = _impact(c, raw.get("impact"))
     c.raise_if_any()
     return StudyConfig(path=path, text=text, study=study, output=Path(os.path.normpath(base / output)),
@@ -552,7 +567,8 @@ def _model(c: _Collector, raw, base: Path) -> ModelSection:
         effects = []
     bounds = {}
     for pname, pair in c.mapping("model.bounds", raw.get("bounds") or {}).items():
-        b = c.pair(f"model.bounds.{pname}", pair)
+        b = c.pair(f"model.bounds.{pname}", pair,
+                   fixed=f"for a fixed value give model.fixed.{pname}")
         if b is not None:
             bounds[str(pname)] = b
     linearisation = c.choice("model.linearisation",
@@ -630,6 +646,70 @@ def derived_config(cfg: StudyConfig, path: Path, store: Path, header: str, edit)
     return f"# {cfg.study}: {header}\n" + yaml.safe_dump(raw, sort_keys=False)
 
 
+def report_formats(value) -> tuple[tuple[str, ...], str]:
+    """The report formats ``value`` names (a name, comma-separated names or a list), in
+    order, and what is wrong with it ('' if nothing)."""
+    items = list(value) if isinstance(value, (list, tuple)) else [value]
+    names = [str(v).strip() for item in items for v in str(item).split(",") if str(v).strip()]
+    bad = [n for n in names if n not in REPORT_FORMATS]
+    if bad or not names:
+        return (), (f"{', '.join(bad) or 'nothing'} is not a report format; "
+                    f"choose from {', '.join(REPORT_FORMATS)}")
+    return tuple(dict.fromkeys(names)), ""
+
+
+def _report(c: _Collector, raw, estimate: EstimateSpec, fit: FitSection) -> ReportSection:
+    raw = c.mapping("report", raw or {})
+    c.unknown_keys("report", raw, REPORT_KEYS)
+    d = ReportSection()
+    formats = None
+    if "formats" in raw:
+        formats, problem = report_formats(raw["formats"])
+        if problem:
+            c.add("report.formats", problem)
+    coh = raw.get("coherence_min", d.coherence_min)
+    if isinstance(coh, bool) or not isinstance(coh, (int, float)) or not 0 <= coh <= 1:
+        c.add("report.coherence_min", f"{coh!r} must be a number between 0 and 1")
+        coh = d.coherence_min
+    sections = c.typed("report.fit_sections", raw.get("fit_sections", d.fit_sections), bool)
+    return ReportSection(formats or None, float(coh),
+                         d.fit_sections if sections is None else sections,
+                         _cohort(c, raw.get("cohort"), estimate, fit))
+
+
+def _cohort(c: _Collector, raw, estimate: EstimateSpec, fit: FitSection) -> dict[str, Any]:
+    """``report.cohort``: the options given, checked, and the quantity."""
+    raw = c.mapping("report.cohort", raw or {})
+    c.unknown_keys("report.cohort", raw, COHORT_KEYS)
+    names = [q.name for q in estimate.quantities if q.kind != "impact"]
+    quantity = raw.get("quantity")
+    if quantity is None:
+        quantity = fit.targets[0].quantity if fit.targets else (names or [""])[0]
+    if quantity not in names and (quantity or "quantity" in raw):
+        c.add("report.cohort.quantity", f"'{quantity}' is not a quantity of the config"
+                                        f"{closest(quantity, names)}")
+    out: dict[str, Any] = {"quantity": str(quantity)}
+    if "cases" in raw:
+        cases = raw["cases"] or {}
+        if isinstance(cases, dict) and all(isinstance(v, list) for v in cases.values()):
+            out["cases"] = cases
+        else:
+            c.add("report.cohort.cases", "map each case name to a list of stiffness "
+                                         "parameters, e.g. {case1: [k1, k2]}")
+    for key, (lo, hi) in COHORT_LIMITS.items():
+        if key in raw:
+            v = raw[key]
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo < v < hi:
+                c.add(f"report.cohort.{key}", f"{v!r} must be a number in ({lo:g}, {hi:g})")
+            else:
+                out[key] = float(v)
+    if "exclude_outliers" in raw:
+        exclude = c.typed("report.cohort.exclude_outliers", raw["exclude_outliers"], bool)
+        if exclude is not None:
+            out["exclude_outliers"] = exclude
+    return out
+
+
 def rerooted(cfg: StudyConfig, path: Path, store: Path | None = None) -> dict:
     """The config as raw YAML data, for writing a new config at ``path``: every file it
     names (output, session logs, participants tables, a model file) re-rooted relative to
@@ -649,3 +729,4 @@ def rerooted(cfg: StudyConfig, path: Path, store: Path | None = None) -> dict:
     if isinstance(name, str) and (name.endswith((".yaml", ".yml")) or "/" in name):
         model["name"] = rel(name)
     return raw
+
