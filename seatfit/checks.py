@@ -2,7 +2,8 @@
 
 :func:`closest` is the one "did you mean" hint for an unknown name; :func:`bounds_problem`
 is the one rule for bounds: ``lo < hi``, and a fixed value is ``vary: false``, never
-``lo == hi``. Standard library only, so every layer can use it.
+``lo == hi``; :class:`Problems` collects every problem of a file before one error names
+them all. Standard library only, so every layer can use it.
 """
 
 from __future__ import annotations
@@ -36,3 +37,24 @@ def bounds_problem(lo: float, hi: float, fixed: str | None = FIXED) -> str:
         return ""
     todo = fixed if fixed and lo == hi else "give them in increasing order"
     return f"needs low < high, got [{lo:g}, {hi:g}]; {todo}"
+
+
+class Problems:
+    """Every problem found in one file, raised together as one ``error`` (a one-line
+    message: ``<where>: [N problems in the <noun>: ]key: what is wrong; ...``)."""
+
+    def __init__(self, where: str, error: type[Exception], noun: str | None = None):
+        self.where, self.error, self.noun = where, error, noun
+        self.items: list[str] = []
+
+    def add(self, key: str, message: str) -> None:
+        self.items.append(f"{key}: {message}")
+
+    def raise_if_any(self) -> None:
+        if not self.items:
+            return
+        head = self.where
+        if self.noun:
+            n = len(self.items)
+            head += f": {n} problem{'s' if n > 1 else ''} in the {self.noun}"
+        raise self.error(head + ": " + "; ".join(self.items))

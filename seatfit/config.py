@@ -17,7 +17,7 @@ from typing import Any
 
 import yaml
 
-from .checks import bounds_problem, closest
+from .checks import Problems, bounds_problem, closest
 from .errors import ConfigError
 
 TOP_KEYS = ("study", "output", "sessions", "channels", "estimate", "model", "fit", "report", "impact")
@@ -207,15 +207,12 @@ class StudyConfig:
         raise KeyError(name)
 
 
-class _Collector:
-    """Collects validation problems; each is 'key: what is wrong; what to do'."""
+class _Collector(Problems):
+    """The config's problems, each 'key: what is wrong; what to do', and the checks of
+    its values (each records a problem and returns None when the value is bad)."""
 
     def __init__(self, source: str):
-        self.source = source
-        self.problems: list[str] = []
-
-    def add(self, key: str, message: str) -> None:
-        self.problems.append(f"{key}: {message}")
+        super().__init__(source, ConfigError, "config")
 
     def unknown_keys(self, key: str, mapping: dict, allowed) -> None:
         for k in mapping:
@@ -285,11 +282,6 @@ class _Collector:
             return None
         return band
 
-    def raise_if_any(self) -> None:
-        if self.problems:
-            n = len(self.problems)
-            head = f"{self.source}: {n} problem{'s' if n > 1 else ''} in the config"
-            raise ConfigError(head + ": " + "; ".join(self.problems))
 
 
 def load_config(path: str | Path) -> StudyConfig:

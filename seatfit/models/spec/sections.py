@@ -10,26 +10,18 @@ import ast
 import math
 from typing import Any
 
-from seatfit.checks import bounds_problem
+from seatfit.checks import Problems, bounds_problem
 from seatfit.errors import ModelError
 
 from .types import (CONSTANTS, ELEMENT_TYPES, FUNCTIONS, _OUTPUT_KEYS, Body, Coordinate,
                     Element, Output, Parameter, Point)
 
 
-class _Problems:
-    """Collects every problem in a model before raising one ModelError."""
+class _Problems(Problems):
+    """Every problem in a model, raised together as one ModelError."""
 
     def __init__(self, where: str):
-        self.where = where
-        self.items: list[str] = []
-
-    def add(self, key: str, message: str) -> None:
-        self.items.append(f"{key}: {message}")
-
-    def raise_if_any(self) -> None:
-        if self.items:
-            raise ModelError(f"{self.where}: " + "; ".join(self.items))
+        super().__init__(where, ModelError)
 
 
 def expression_names(text: Any) -> frozenset[str]:
