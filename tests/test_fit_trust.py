@@ -12,7 +12,7 @@ import pytest
 
 from seatfit.effects import apply_effects, parse_effect
 from seatfit.fit import optimizers
-from seatfit.fit.printing import fit_report
+from seatfit.cli.text import fit_report
 from seatfit.fit.problem import FitProblem, Measured, parameter_set
 from seatfit.fit.runner import result_from_tree, result_tree, run_fit, summary
 from seatfit.io.store import read_tree, write_tree

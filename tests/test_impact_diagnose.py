@@ -16,8 +16,9 @@ import pytest
 from click.testing import CliRunner
 
 from seatfit.cli import main
+from seatfit.cli.text import impact_diagnosis
 from seatfit.config import load_config
-from seatfit.impact.diagnose import Cohort, fit_candidate, format_diagnosis
+from seatfit.impact.diagnose import Cohort, fit_candidate
 from seatfit.impact.fit import fit_law
 from seatfit.impact.stage import estimate_impacts, impact_quantity, read_participants
 from seatfit.models.impact import load_law, participant_values
@@ -98,7 +99,7 @@ def test_the_diagnosis_is_recorded_in_the_store_and_printed_as_a_ladder(diagnose
         (key,) = list(f["diagnoses"])
         assert f[f"diagnoses/{key}"].attrs["kind"] == "impact"
         assert json.loads(f[f"diagnoses/{key}"].attrs["json"]) == out
-    text = format_diagnosis(out)
+    text = impact_diagnosis(out)
     ladder = text.split("[[Error ladder]]")[1].splitlines()[2:2 + len(out["ladder"])]
     assert [line.split()[1] for line in ladder] == [r["law"] for r in out["ladder"]]
     assert [float(line.split()[-2]) for line in ladder] == [round(r["mean"]["Err_RMSE"], 1) for r in out["ladder"]]

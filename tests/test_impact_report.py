@@ -15,7 +15,7 @@ import pytest
 from click.testing import CliRunner
 
 from conftest import shipped_config, write_config
-from seatfit.cli_report import report_command
+from seatfit.cli.report import report_command
 from seatfit.impact.stage import run_impact
 from seatfit.io.store import transaction
 from seatfit.report.stage import report

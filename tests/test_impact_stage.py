@@ -10,7 +10,7 @@ import pytest
 import yaml
 from click.testing import CliRunner
 
-from seatfit.cli_impact import impact_command
+from seatfit.cli.impact import impact_command
 from seatfit.config import load_config
 from seatfit.errors import ConfigError
 from seatfit.impact.segment import corridor

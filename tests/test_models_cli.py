@@ -4,7 +4,7 @@ import json
 
 from click.testing import CliRunner
 
-from seatfit.cli_models import models_group
+from seatfit.cli.models import models_group
 
 
 def run(*args):

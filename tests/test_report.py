@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from seatfit.cli_report import report_command
+from seatfit.cli.report import report_command
 from seatfit.models.mechanism import build
 from seatfit.models.spec import load_model
 from seatfit.report.stage import report

@@ -11,7 +11,7 @@ import pytest
 import yaml
 from click.testing import CliRunner
 
-from seatfit.cli_sensitivity import sensitivity_command
+from seatfit.cli.sensitivity import sensitivity_command
 from seatfit.errors import FitError
 from seatfit.fit.optimizers.base import Evaluator
 from seatfit.fit.optimizers.hybrid import sensitivity_scores

@@ -14,7 +14,7 @@ from click.testing import CliRunner
 from scipy.integrate import solve_ivp
 
 from seatfit import pipeline
-from seatfit.cli_simulate import simulate_command
+from seatfit.cli.simulate import simulate_command
 from seatfit.models.mechanism import build
 from seatfit.models.spec import load_model, spec_from_dict
 from seatfit.simulate import SimulationError, random_excitation, simulate, sine_sweep

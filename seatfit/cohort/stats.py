@@ -30,6 +30,8 @@ from typing import Iterable, Mapping, Sequence
 import numpy as np
 from scipy import stats as sps
 
+from ..jsonable import finite
+
 MAD_SCALE = 1.4826          # MAD -> standard deviation of a normal distribution
 OUTLIER_Z = 3.5             # Iglewicz & Hoaglin's cut-off for the robust (modified) z-score
 DEFAULT_CASE_FACTOR = 0.7   # Liu & Qiu: stiffnesses reduced by 30 %
@@ -37,10 +39,6 @@ DEFAULT_CASE_FACTOR = 0.7   # Liu & Qiu: stiffnesses reduced by 30 %
 
 def _mag_key(m) -> str:
     return "all" if m is None else f"{m:g}"
-
-
-def _finite(x) -> float | None:
-    return float(x) if x is not None and np.isfinite(x) else None
 
 
 # --- parameter tables ------------------------------------------------------------------
@@ -242,7 +240,7 @@ def magnitude_effect(rows: Sequence[dict], names: Sequence[str] | None = None,
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 res = sps.friedmanchisquare(*(values(m, complete) for m in mags))
-            friedman = {"statistic": _finite(res.statistic), "p": _finite(res.pvalue),
+            friedman = {"statistic": finite(res.statistic), "p": finite(res.pvalue),
                         "n": len(complete)}
         pairs = []
         for a, b in combinations(mags, 2):
@@ -252,8 +250,8 @@ def magnitude_effect(rows: Sequence[dict], names: Sequence[str] | None = None,
             with np.errstate(divide="ignore", invalid="ignore"):
                 change = 100.0 * np.median((vb - va) / va) if both else math.nan
             pairs.append({"from": _mag_key(a), "to": _mag_key(b), "n": len(both),
-                          "statistic": _finite(stat), "p": _finite(p),
-                          "median_change_pct": _finite(change),
+                          "statistic": finite(stat), "p": finite(p),
+                          "median_change_pct": finite(change),
                           "direction": _direction(change),
                           "significant": bool(np.isfinite(p) and p < alpha)})
         out[n] = {"friedman": friedman, "pairs": pairs}
@@ -312,7 +310,7 @@ def sensitivity_cases(model, rows: Sequence[dict], cases: Mapping[str, Sequence[
                      "f_base_median_hz": float(np.median(f0)),
                      "f_reduced_median_hz": float(np.median(f1)),
                      "shift_median_hz": float(np.median(f1 - f0)),
-                     "statistic": _finite(stat), "p": _finite(p),
+                     "statistic": finite(stat), "p": finite(p),
                      "significant": bool(np.isfinite(p) and p < alpha),
                      "per_session": {r["session"]: [float(a), float(b)]
                                      for r, a, b in zip(group, f0, f1)}}
@@ -320,7 +318,7 @@ def sensitivity_cases(model, rows: Sequence[dict], cases: Mapping[str, Sequence[
     for a, b in combinations(shifts, 2):
         stat, p = _wilcoxon(np.abs(shifts[a]), np.abs(shifts[b]))
         larger = a if np.median(np.abs(shifts[a])) > np.median(np.abs(shifts[b])) else b
-        compare.append({"a": a, "b": b, "statistic": _finite(stat), "p": _finite(p),
+        compare.append({"a": a, "b": b, "statistic": finite(stat), "p": finite(p),
                         "larger_shift": larger})
     return {"cases": out, "compare": compare}
 

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..config import DEFAULT_OPTIMIZER
 from ..errors import FitError
+from ..jsonable import finite
 from ..spectral.frf import FRF, frfs_from_tree
 from . import metrics, optimizers
 from .problem import FitProblem, Measured
@@ -222,18 +223,16 @@ def result_tree(r: FitResult, fit_id: str) -> dict:
 
 def summary(r: FitResult, fit_id: str) -> dict:
     """The JSON object `seatfit fit --json` prints for one fit."""
-    def number(v):
-        return None if v is None or not np.isfinite(v) else float(v)
     return {
         "fit_id": fit_id, "model": r.model, "unit": r.unit, "effects": list(r.effects),
         "objective": {"name": r.objective, "value": r.value},
-        "params": {n: {"value": p["value"], "stderr": number(p["stderr"]), "lo": p["lo"],
+        "params": {n: {"value": p["value"], "stderr": finite(p["stderr"]), "lo": p["lo"],
                        "hi": p["hi"], "units": p["units"], "at_bound": p["at_bound"],
                        "at_initial": p["at_initial"], "vary": p["vary"]} for n, p in r.params.items()},
         "gof": r.gof, "aic": r.aic, "bic": r.bic, "nfev": r.nfev, "wall_s": r.wall_s,
         "optimizer": r.optimizer, "message": r.message,
         "verdict": None if r.verdict is None else {
-            k: (number(v) if isinstance(v, float) else v) for k, v in r.verdict.as_dict().items()},
+            k: (finite(v) if isinstance(v, float) else v) for k, v in r.verdict.as_dict().items()},
     }
 
 

@@ -45,6 +45,7 @@ import numpy as np
 from scipy.signal import find_peaks
 
 from seatfit.errors import FitError
+from seatfit.jsonable import finite
 
 RESPONSES = ("f1_hz", "f2_hz", "peak")
 RESONANCE_METHODS = ("peaks", "modes")
@@ -159,13 +160,13 @@ class Sensitivity:
     def to_dict(self, threshold: float = 0.2) -> dict:
         """A JSON-ready summary (what ``seatfit sensitivity --json`` prints)."""
         def clean(a):
-            return [[None if not np.isfinite(v) else float(v) for v in row] for row in a]
+            return [[finite(v) for v in row] for row in a]
         out = {"step": self.step, "resonance": self.resonance, "responses": list(RESPONSES),
                "parameters": {n: float(v) for n, v in zip(self.names, self.values)},
                "outputs": {}}
         for i, o in enumerate(self.outputs):
             out["outputs"][o] = {
-                "nominal": {r: (None if not np.isfinite(v) else float(v))
+                "nominal": {r: finite(v)
                             for r, v in zip(RESPONSES, self.R[i])},
                 "P_plus": clean(self.P_plus[i]), "P_minus": clean(self.P_minus[i]),
                 "P_plus_normalised": clean(self.normalised_plus[i]),

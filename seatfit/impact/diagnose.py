@@ -58,10 +58,11 @@ from seatfit.impact.segment import Corridor
 from seatfit.impact.stage import estimate_impacts, impact_quantity, read_participants, resolve_laws
 from seatfit.io.files import write_atomic
 from seatfit.io.store import check_store, transaction, write_provenance
+from seatfit.jsonable import finite
 from seatfit.models.impact import EFFECTS, ContactLaw, Participant, law_names, participant_values
 
 __all__ = ["SIGNIFICANT_DBIC", "Cohort", "Rung", "Step", "fit_batch", "fit_candidate", "search",
-           "is_impact_study", "run_diagnose", "format_diagnosis"]
+           "is_impact_study", "run_diagnose"]
 
 SEARCH_SUBSTEPS = 2             # RK4 steps per sample while searching (reported errors: 4)
 MAXITER = 30                    # Levenberg–Marquardt iterations
@@ -132,15 +133,11 @@ class Rung:
         key = "switch" if self.added.startswith("switch") else self.added.lstrip("+")
         out = {"law": self.spec, "added": self.added, "like": self.like, "n_params": self.n_params,
                "reading": READINGS.get(key, ""),
-               "mean": {m: _finite(self.mean(m)) for m in METRICS},
-               "sd": {m: _finite(self.sd(m)) for m in METRICS}, "bic": self.bic}
+               "mean": {m: finite(self.mean(m)) for m in METRICS},
+               "sd": {m: finite(self.sd(m)) for m in METRICS}, "bic": self.bic}
         if reference_bic is not None:
             out["delta_bic"] = self.bic - reference_bic
         return out
-
-
-def _finite(x: float) -> float | None:
-    return float(x) if math.isfinite(x) else None
 
 
 @dataclass
@@ -460,44 +457,3 @@ def run_diagnose(config_path: str | Path, model: str | None = None, store: str |
     if text is not None:
         out["config"] = str(write_config)
     return out
-
-
-def _num(x, digits: int = 1) -> str:
-    return "-" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.{digits}f}"
-
-
-def _rows(rows: list[tuple[str, ...]]) -> list[str]:
-    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    return ["    " + "  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
-
-
-def format_diagnosis(out: dict) -> str:
-    """`seatfit diagnose` on an impact study, as text: the ladder, each rung's candidates, the next config."""
-    head = ("rung", "law", "added", "like", "params") + tuple(f"{m} (%)" for m in METRICS) + ("dBIC",)
-    lines = [f"[[Impact diagnosis]] from {out['start']}: {len(out['participants'])} participants, "
-             "every law fitted to each mean curve; errors are means across participants (%)",
-             "[[Error ladder]]"]
-    rows = [head]
-    for k, r in enumerate(out["ladder"]):
-        rows.append((str(k), r["law"], r["added"], r["like"] or "-", str(r["n_params"]))
-                    + tuple(_num(r["mean"][m]) for m in METRICS) + (_num(r.get("delta_bic")),))
-    lines += _rows(rows)
-    lines += [f"    {k}: {r['added']}: {r['reading']}" for k, r in enumerate(out["ladder"]) if r["reading"]]
-    for s in out["steps"]:
-        lines.append(f"[[Rung {s['rung']}: candidates from {s['from']}]] (best BIC first)")
-        if not s["candidates"]:
-            lines.append("    none: no effect or switch left to try")
-            continue
-        rows = [("law", "added", "like", "params", "Err_RMSE (%)", "Err_corr (%)", "dBIC", "chosen")]
-        for c in s["candidates"]:
-            rows.append((c["law"], c["added"], c["like"] or "-", str(c["n_params"]), _num(c["mean"]["Err_RMSE"]),
-                         _num(c["mean"]["Err_corr"]), _num(c["delta_bic"]), "yes" if c["chosen"] else "no"))
-        lines += _rows(rows)
-    laws = [r["law"] for r in out["ladder"]]
-    if len(laws) > 1:
-        lines.append(f"[[Next]] impact.laws: [{', '.join(laws)}], impact.fit: true "
-                     f"(best: {out['best']}; --write-config PATH writes that config)")
-    else:
-        lines.append(f"[[Next]] no candidate lowers Err_RMSE with dBIC < {SIGNIFICANT_DBIC:g}: "
-                     f"{out['start']} is as far as these effects go")
-    return "\n".join(lines)

@@ -38,6 +38,7 @@ from seatfit.impact.metrics import (METRICS, comparison_table, correlations, for
 from seatfit.impact.segment import Corridor, corridor
 from seatfit.io.logs import make_channel, read_log, si_units
 from seatfit.io.store import check_store, transaction, write_provenance, write_tree
+from seatfit.jsonable import finite
 from seatfit.models.impact import ContactLaw, Participant, add_effect, load_law, participant_values
 
 __all__ = ["CHARACTERISTICS", "impact_quantity", "read_participants", "resolve_laws", "estimate_impacts",
@@ -246,14 +247,10 @@ def _fit_tree(r: LawResult, ref: Corridor, mass_kg: float, fitted: bool) -> dict
             "t_s": ref.t_s[:len(r.sim)], "force": r.sim}
 
 
-def _finite(x: float) -> float | None:
-    return float(x) if np.isfinite(x) else None
-
-
 def summary(res: ImpactResults, corridors: Mapping[str, Corridor], store: Path | None = None,
             n_top: int = 10) -> dict:
     """JSON-able: the comparison rows (law, mean ± SD of each error) and the top correlations."""
-    rows = [{"law": law, **{m: {"mean": _finite(v[0]), "sd": _finite(v[1]), "n": v[2]} for m, v in row.items()}}
+    rows = [{"law": law, **{m: {"mean": finite(v[0]), "sd": finite(v[1]), "n": v[2]} for m, v in row.items()}}
             for law, row in res.table.items()]
     top = [{"law": law, "metric": m, "characteristic": c, "r": r, "p": p, "n": n}
            for law, m, c, r, p, n in res.top_correlations(n_top)]

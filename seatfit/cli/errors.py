@@ -1,4 +1,4 @@
-"""What every stage command shares: --quiet/--verbose and the one-line error convention.
+"""The one-line error convention every command shares, and --quiet/--verbose.
 
 Errors a user can act on (SeatfitError, OSError) print ``error: <message>`` on stderr
 and exit 1, with the traceback only under ``--verbose``. Usage errors exit 2 (click).
@@ -12,7 +12,7 @@ import traceback
 
 import click
 
-from .errors import SeatfitError
+from ..errors import SeatfitError
 
 
 def one_line_errors(fn):

@@ -1,7 +1,7 @@
 """``seatfit models list|show``: the model catalog on the command line.
 
 Thin: parse options, call :mod:`seatfit.models`, print. Model problems raise
-:class:`~seatfit.errors.ModelError` (the main CLI prints ``error: ...`` and exits 1);
+:class:`~seatfit.errors.ModelError` (``error: ...``, exit 1, by :mod:`.errors`);
 malformed options are click usage errors (exit 2).
 """
 
@@ -13,21 +13,24 @@ import math
 import click
 import numpy as np
 
-from seatfit.cli_common import one_line_errors
+from seatfit.jsonable import finite
 from seatfit.models.mechanism import build
 from seatfit.models.spec import catalog_names, load_model
+
+from . import text
+from .errors import one_line_errors
 
 
 def _parse_set(ctx, param, values) -> dict[str, float]:
     out = {}
     for item in values:
-        name, sep, text = item.partition("=")
+        name, sep, number = item.partition("=")
         if not sep or not name.strip():
             raise click.BadParameter(f"{item!r}: expected NAME=VALUE, e.g. k1=25090")
         try:
-            out[name.strip()] = float(text)
+            out[name.strip()] = float(number)
         except ValueError:
-            raise click.BadParameter(f"{item!r}: {text!r} is not a number") from None
+            raise click.BadParameter(f"{item!r}: {number!r} is not a number") from None
     return out
 
 
@@ -50,10 +53,6 @@ def _parse_freq(ctx, param, value) -> np.ndarray | None:
     return start + step * np.arange(count)
 
 
-def _finite(x: float):
-    return float(x) if math.isfinite(x) else None
-
-
 @click.group("models")
 def models_group() -> None:
     """List and inspect model descriptions (catalog names, aliases or YAML paths)."""
@@ -72,10 +71,7 @@ def list_command(as_json: bool) -> None:
     if as_json:
         click.echo(json.dumps(rows, indent=2))
         return
-    width = max(len(r["name"]) for r in rows)
-    for r in rows:
-        alias = f" ({', '.join(r['aliases'])})" if r["aliases"] else ""
-        click.echo(f"{r['name']:<{width}}  {r['n_dof']} dof  {r['description']}{alias}")
+    click.echo(text.model_list(rows))
 
 
 @models_group.command("show")
@@ -98,9 +94,9 @@ def show_command(model, values, modes, uncoupled, matrices, freq, as_json) -> No
     params = {name: p.value for name, p in spec.parameters.items()}
     out: dict = {"model": spec.name, "params": params}
     if modes:
-        out["modes"] = [{"f_hz": f, "damping_ratio": _finite(z)} for f, z in lin.modes()]
+        out["modes"] = [{"f_hz": f, "damping_ratio": finite(z)} for f, z in lin.modes()]
     if uncoupled:
-        out["uncoupled_modes"] = [{"body": b, "f_hz": _finite(f), "damping_ratio": _finite(z)}
+        out["uncoupled_modes"] = [{"body": b, "f_hz": finite(f), "damping_ratio": finite(z)}
                                   for b, f, z in lin.uncoupled_modes()]
     if matrices:
         m = lin.matrices()
@@ -117,46 +113,5 @@ def show_command(model, values, modes, uncoupled, matrices, freq, as_json) -> No
             out["spec"] = spec.to_dict()
         click.echo(json.dumps(out, indent=2))
         return
-    _print_text(spec, lin, out)
+    click.echo(text.model_show(spec, lin, out))
 
-
-def _fmt(x) -> str:
-    return "n/a" if x is None else f"{x:.4f}"
-
-
-def _print_text(spec, lin, out) -> None:
-    click.echo(f"{spec.name}: {spec.description}")
-    if spec.source:
-        click.echo(f"source: {spec.source}")
-    axis = f"direction {spec.direction}" if spec.direction else \
-        f"plane {spec.plane}, excitation {spec.excitation}"
-    click.echo(f"{axis}; coordinates: {', '.join(spec.coordinate_names)}")
-    click.echo("parameters:")
-    for p in spec.parameters.values():
-        fixed = "" if p.vary else "  (fixed)"
-        click.echo(f"  {p.name:<10} {p.value:>12.6g} {p.units:<10} "
-                   f"[{p.bounds[0]:.6g}, {p.bounds[1]:.6g}]{fixed}")
-    click.echo("outputs: " + ", ".join(f"{n} ({lin.output_kind(n)})" for n in lin.output_names))
-    if "modes" in out:
-        click.echo("coupled modes:")
-        for mode in out["modes"]:
-            click.echo(f"  f_d = {mode['f_hz']:8.4f} Hz   zeta = {_fmt(mode['damping_ratio'])}")
-    if "uncoupled_modes" in out:
-        click.echo("uncoupled (per-mass) modes:")
-        for mode in out["uncoupled_modes"]:
-            click.echo(f"  {mode['body']:<8} f_d = {_fmt(mode['f_hz'])} Hz   "
-                       f"zeta = {_fmt(mode['damping_ratio'])}")
-    if "matrices" in out:
-        with np.printoptions(precision=6, suppress=True, linewidth=120):
-            for key in ("M", "C", "K", "b_k", "b_c"):
-                click.echo(f"{key} =\n{np.array(out['matrices'][key])}")
-    if "frf" in out:
-        names = list(out["frf"]["outputs"])
-        click.echo("freq_hz  " + "  ".join(f"|{n}|  phase_deg" for n in names))
-        for i, f in enumerate(out["frf"]["freq_hz"]):
-            cells = []
-            for n in names:
-                o = out["frf"]["outputs"][n]
-                h = complex(o["real"][i], o["imag"][i])
-                cells.append(f"{abs(h):10.5g} {np.degrees(np.angle(h)):8.2f}")
-            click.echo(f"{f:7.4g}  " + "  ".join(cells))

@@ -11,12 +11,13 @@ from pathlib import Path
 
 import click
 
-from seatfit.cli_common import stage_command
 from seatfit.models.spec import load_model
 from seatfit.effects import apply_effects, parse_effect
 from seatfit.simulate.modify import parse_set
 from seatfit.simulate.signals import SimulationError
 from seatfit.simulate.study import relative_model_path, simulate_study
+
+from .errors import stage_command
 
 
 def _numbers(text: str, what: str, count: int | None = None) -> list[float]:

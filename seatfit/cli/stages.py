@@ -1,7 +1,6 @@
-"""The command line: thin. Parse options, call one pipeline function, print.
+"""``seatfit estimate|fit|run|diagnose``: the stage commands of a vibration study.
 
-Errors a user can act on (SeatfitError) print ``error: <message>`` on stderr and exit 1,
-with the traceback only under ``--verbose``. Usage errors exit 2 (click).
+Thin: parse options, call one pipeline function, print (the text in :mod:`.text`).
 """
 
 from __future__ import annotations
@@ -11,23 +10,12 @@ import sys
 
 import click
 
-from . import __version__, pipeline
-from .cli_common import stage_command
-from .cli_models import models_group
-from .cli_report import report_command
-from .cli_sensitivity import sensitivity_command
-from .cli_simulate import simulate_command
-from .cli_impact import impact_command
-from .fit import printing
+from .. import pipeline
+from . import text
+from .errors import stage_command
 
 
-@click.group()
-@click.version_option(__version__, prog_name="seatfit")
-def main():
-    """seatfit: raw vibration-test logs -> FRFs -> fitted biodynamic models."""
-
-
-@main.command()
+@click.command()
 @click.argument("config", type=click.Path(dir_okay=False))
 @click.option("--out", type=click.Path(dir_okay=False), help="Results store (default: the config's output).")
 @click.option("--force", is_flag=True, help="Replace a store that belongs to another study.")
@@ -43,15 +31,7 @@ def estimate(config, out, force, as_json, quiet):
         return
     if quiet:
         return
-    rows = [("session", "quantity", "band (Hz)", "df (Hz)", "averages", "coh min", "coh median")]
-    for sid, quantities in summary["sessions"].items():
-        for q, s in quantities.items():
-            lo, hi = s["band_hz"]
-            rows.append((sid, q, f"{lo:g}-{hi:g}", f"{s['df_hz']:.4g}", str(s["n_avg"]),
-                         f"{s['coherence_min']:.3f}", f"{s['coherence_median']:.3f}"))
-    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    for r in rows:
-        click.echo("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())
+    click.echo(text.estimate(summary))
     click.echo(f"wrote {summary['store']}")
 
 
@@ -62,13 +42,13 @@ def _print_fits(summaries: list[dict], as_json: bool, quiet: bool) -> None:
     if quiet:
         return
     for s in summaries:
-        click.echo(printing.fit_report(s))
+        click.echo(text.fit_report(s))
         click.echo()
     if len({s["model"] for s in summaries}) > 1:
-        click.echo(printing.comparison(summaries))
+        click.echo(text.comparison(summaries))
 
 
-@main.command()
+@click.command()
 @click.argument("config", type=click.Path(dir_okay=False))
 @click.option("--model", "models", help="Model name, alias or YAML path; several comma-separated.")
 @click.option("--optimizer", help="multistart | nelder-mead | gradient | ga | hom | complex (default: fit.optimizer; its fit.options apply only to it).")
@@ -90,7 +70,7 @@ def fit(config, models, optimizer, seed, store, add_effects, jobs, scheduler, as
     _print_fits(summaries, as_json, quiet)
 
 
-@main.command()
+@click.command()
 @click.argument("config", type=click.Path(dir_okay=False))
 @click.option("--model", "models", help="Model name(s), as for 'seatfit fit'.")
 @click.option("--out", type=click.Path(dir_okay=False), help="Results store (default: the config's output).")
@@ -111,7 +91,7 @@ def run(config, models, out, force, as_json, quiet):
                              progress=not (quiet or as_json)), as_json, quiet)
 
 
-@main.command()
+@click.command()
 @click.argument("config", type=click.Path(dir_okay=False))
 @click.option("--fit", "fit_id", help="Diagnose the run of this fit (default: the latest run, "
                                        "its fits of the first target set).")
@@ -129,7 +109,7 @@ def diagnose(config, fit_id, model, store, write_config, as_json, quiet):
     On an impact study: from the contact law, the effects (damping, hertz_exponent,
     two_phase) rung by rung, fitted to every participant's mean curve; the error ladder.
     """
-    from .impact.diagnose import format_diagnosis, is_impact_study, run_diagnose
+    from ..impact.diagnose import is_impact_study, run_diagnose
     if is_impact_study(config):
         if fit_id is not None:
             raise click.UsageError("--fit names a vibration fit; an impact study has none")
@@ -140,7 +120,7 @@ def diagnose(config, fit_id, model, store, write_config, as_json, quiet):
         out = run_diagnose(config, model=model, store=store, write_config=write_config,
                            argv=sys.argv, progress=impact_progress)
         if not quiet or as_json:
-            click.echo(json.dumps(out, indent=2) if as_json else format_diagnosis(out))
+            click.echo(json.dumps(out, indent=2) if as_json else text.impact_diagnosis(out))
         if write_config and not (quiet or as_json):
             click.echo(f"wrote {write_config}")
         return
@@ -159,11 +139,7 @@ def diagnose(config, fit_id, model, store, write_config, as_json, quiet):
         return
     if quiet:
         return
-    click.echo(printing.diagnosis(out, notes))
+    click.echo(text.diagnosis(out, notes))
     if write_config:
         click.echo(f"wrote {write_config}")
 
-
-for command in (models_group, report_command, sensitivity_command, simulate_command,
-                impact_command):
-    main.add_command(command)

@@ -3,16 +3,12 @@
 from __future__ import annotations
 
 import json
-import math
 import sys
 
 import click
 
-from .cli_common import stage_command
-
-
-def _fmt(x, digits=3):
-    return "nan" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}f}"
+from . import text
+from .errors import stage_command
 
 
 @click.command("impact")
@@ -36,7 +32,7 @@ def impact_command(config, laws, fitted, store, figures, top, force, as_json, qu
     prints the model-comparison table (mean ± SD across participants, %) and the
     strongest Pearson correlations of the errors with participant characteristics.
     """
-    from .impact.stage import run_impact       # numpy/scipy only when the command runs
+    from ..impact.stage import run_impact      # numpy/scipy only when the command runs
     out = run_impact(config, store=store, laws=laws, fitted=fitted, figures=figures, force=force,
                      argv=sys.argv)
     if as_json:
@@ -44,21 +40,4 @@ def impact_command(config, laws, fitted, store, figures, top, force, as_json, qu
         return
     if quiet:
         return
-    from .impact.metrics import format_comparison
-    table = {row["law"]: {m: (v["mean"] if v["mean"] is not None else math.nan,
-                              v["sd"] if v["sd"] is not None else math.nan, v["n"])
-                          for m, v in row.items() if m != "law"} for row in out["comparison"]}
-    how = "fitted to each mean curve" if out["fitted"] else "Table 2's regressions"
-    click.echo(f"{len(out['participants'])} participants; parameters: {how}")
-    click.echo(format_comparison(table))
-    if out["skipped"]:
-        click.echo(f"skipped (effect does not apply): {', '.join(out['skipped'])}")
-    if out["correlations"][:top]:
-        click.echo("")
-        click.echo("strongest correlations (Pearson r, two-tailed p):")
-        for c in out["correlations"][:top]:
-            click.echo(f"  {c['law']:<16} {c['metric']:<9} {c['characteristic']:<12} "
-                       f"r = {_fmt(c['r'])}  p = {c['p']:.2g}  (n = {c['n']})")
-    if out.get("figures"):
-        click.echo(f"wrote {len(out['figures']) - 1} figures and the comparison table to {figures}")
-    click.echo(f"wrote {out['store']}")
+    click.echo(text.impact(out, top, figures))

@@ -6,26 +6,22 @@ Without ``--fit`` the nominal values are the model's defaults with the config's
 ``model.initial`` and ``model.fixed`` applied; with ``--fit ID`` they are the values
 stored under ``/fits/ID/params``. The perturbed parameters are those the fit varies.
 The outputs examined are the model outputs of the config's fit targets (``--output``
-overrides). Errors a user can act on print ``error: <message>`` and exit 1.
+overrides). Errors a user can act on print ``error: <message>`` and exit 1 (:mod:`.errors`).
 """
 
 from __future__ import annotations
 
 import json
-import sys
-import traceback
 from pathlib import Path
 
 import click
-import numpy as np
 
 from seatfit.config import load_config
-from seatfit.errors import FitError, SeatfitError
+from seatfit.errors import FitError
 from seatfit.fit.plan import model_names, targets
 from seatfit.fit.problem import parameter_set
 from seatfit.fit.sensitivity import (
     DEFAULT_BAND_HZ,
-    RESPONSES,
     Sensitivity,
     fit_parameters,
     sensitivity_grid,
@@ -35,8 +31,8 @@ from seatfit.io.store import read_group
 from seatfit.models.mechanism import build
 from seatfit.models.spec import load_model
 
-RESPONSE_LABELS = {"f1_hz": "first resonance frequency", "f2_hz": "second resonance frequency",
-                   "peak": "peak magnitude"}
+from . import text
+from .errors import one_line_errors
 
 
 def sensitivity_for_config(config_path, fit_id: str | None = None, step: float = 0.3,
@@ -86,36 +82,6 @@ def sensitivity_for_config(config_path, fit_id: str | None = None, step: float =
     return result, {"model": spec.name, "source": source, "band_hz": [float(b) for b in band]}
 
 
-def _cell(v: float, nominal: float) -> str:
-    if not np.isfinite(nominal):
-        return f"{'-':>9}"                 # no such response at the nominal values
-    return f"{'lost':>9}" if not np.isfinite(v) else f"{v:9.2f}"
-
-
-def _print(result: Sensitivity, context: dict, threshold: float) -> None:
-    pct = f"{100 * result.step:g}%"
-    click.echo(f"sensitivity of {context['model']} ({context['source']}), +/-{pct}, "
-               f"resonances from {result.resonance}, band {context['band_hz'][0]:g}-"
-               f"{context['band_hz'][1]:g} Hz; P normalised per response (eq. 27)")
-    for i, out in enumerate(result.outputs):
-        f1, f2, peak = result.R[i]
-        fmt = lambda v, u: "none" if not np.isfinite(v) else f"{v:.3f}{u}"  # noqa: E731
-        click.echo(f"\noutput {out}: f1 = {fmt(f1, ' Hz')}, f2 = {fmt(f2, ' Hz')}, "
-                   f"peak = {fmt(peak, '')}")
-        head = "  ".join(f"{r.replace('_hz', '') + ' +' + pct:>9} "
-                         f"{r.replace('_hz', '') + ' -' + pct:>9}" for r in RESPONSES)
-        click.echo(f"  {'parameter':<10} {head}".rstrip())
-        pp, pm = result.normalised_plus[i], result.normalised_minus[i]
-        for j, name in enumerate(result.names):
-            cells = "  ".join(f"{_cell(pp[j, r], result.R[i, r])} "
-                              f"{_cell(pm[j, r], result.R[i, r])}" for r in range(len(RESPONSES)))
-            click.echo(f"  {name:<10} {cells}".rstrip())
-        click.echo(f"  most sensitive (score >= {threshold:g}, decreasing):")
-        for r, ranked in result.ranking(out, threshold).items():
-            text = ", ".join(f"{n} ({s:.2f})" for n, s in ranked) or "-"
-            click.echo(f"    {RESPONSE_LABELS[r]}: {text}")
-
-
 @click.command("sensitivity")
 @click.argument("config", type=click.Path(dir_okay=False))
 @click.option("--fit", "fit_id", help="Fit id in the store (/fits/ID); default: the model's "
@@ -132,19 +98,13 @@ def _print(result: Sensitivity, context: dict, threshold: float) -> None:
 @click.option("--threshold", type=float, default=0.2, show_default=True,
               help="Score from which a parameter counts as most sensitive.")
 @click.option("--json", "as_json", is_flag=True, help="Print the matrices as JSON.")
-@click.option("--verbose", is_flag=True, help="Show the full traceback on errors.")
+@one_line_errors
 def sensitivity_command(config, fit_id, step, outputs, model, store, resonance, threshold,
-                        as_json, verbose):
+                        as_json):
     """Sensitivity matrix P of the resonance frequencies and peak magnitude (eq. 27)."""
-    try:
-        result, context = sensitivity_for_config(config, fit_id, step, outputs, model, store,
-                                                 resonance)
-    except SeatfitError as exc:
-        if verbose:
-            traceback.print_exc()
-        click.echo(f"error: {exc}", err=True)
-        sys.exit(1)
+    result, context = sensitivity_for_config(config, fit_id, step, outputs, model, store,
+                                             resonance)
     if as_json:
         click.echo(json.dumps({**context, **result.to_dict(threshold)}, indent=2))
         return
-    _print(result, context, threshold)
+    click.echo(text.sensitivity(result, context, threshold))

@@ -10,8 +10,8 @@ import json
 
 import click
 
-from .cli_common import stage_command
-from .report.stage import FORMATS, report
+from ..report.stage import FORMATS, report
+from .errors import stage_command
 
 
 def _parse_formats(ctx, param, value):
