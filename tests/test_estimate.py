@@ -10,6 +10,7 @@ from seatfit.config import load_config
 from seatfit.io.logs import read_log
 from seatfit.io.store import transaction, write_tree
 from seatfit.pipeline import read_spectra
+from seatfit.stages import records
 
 
 def within_random_error(frf, exact, limit=4.0):
@@ -100,7 +101,7 @@ def test_a_failure_in_the_middle_of_a_write_leaves_the_previous_store_intact(stu
             raise RuntimeError("disk full")
         write_tree(group, tree)
 
-    monkeypatch.setattr(pipeline, "write_tree", failing_write)
+    monkeypatch.setattr(records, "write_tree", failing_write)
     with pytest.raises(RuntimeError):
         pipeline.estimate(path)
     assert open(store, "rb").read() == before

@@ -14,7 +14,7 @@ import pytest
 
 from seatfit.effects import apply_effects, parse_effect
 from seatfit.fit import optimizers
-from seatfit.fit.printing import fit_report
+from seatfit.cli.text import fit_report
 from seatfit.fit.problem import FitProblem, Measured, parameter_set
 from seatfit.fit.runner import run_fit
 from seatfit.stages.records import fit_from_tree, fit_tree

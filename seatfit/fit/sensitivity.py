@@ -39,12 +39,13 @@ largest normalised entry over responses, signs and the problem's target outputs.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Mapping, Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 from scipy.signal import find_peaks
 
 from seatfit.errors import FitError
+from seatfit.jsonable import finite
 
 RESPONSES = ("f1_hz", "f2_hz", "peak")
 RESONANCE_METHODS = ("peaks", "modes")
@@ -159,13 +160,13 @@ class Sensitivity:
     def to_dict(self, threshold: float = 0.2) -> dict:
         """A JSON-ready summary (what ``seatfit sensitivity --json`` prints)."""
         def clean(a):
-            return [[None if not np.isfinite(v) else float(v) for v in row] for row in a]
+            return [[finite(v) for v in row] for row in a]
         out = {"step": self.step, "resonance": self.resonance, "responses": list(RESPONSES),
                "parameters": {n: float(v) for n, v in zip(self.names, self.values)},
                "outputs": {}}
         for i, o in enumerate(self.outputs):
             out["outputs"][o] = {
-                "nominal": {r: (None if not np.isfinite(v) else float(v))
+                "nominal": {r: finite(v)
                             for r, v in zip(RESPONSES, self.R[i])},
                 "P_plus": clean(self.P_plus[i]), "P_minus": clean(self.P_minus[i]),
                 "P_plus_normalised": clean(self.normalised_plus[i]),
@@ -318,22 +319,3 @@ def problem_sensitivity(problem, step: float = 0.3, resonance: str = "peaks",
         return both.max(axis=(0, 1, 3))
 
     return sensitivity
-
-
-def fit_parameters(tree: Mapping) -> dict[str, float]:
-    """Parameter values of a stored fit: the ``params`` table of ``/fits/<fit_id>``.
-
-    Parameters
-    ----------
-    tree : the fit's tree as read by ``seatfit.io.store.read_group`` (``params`` holds
-        ``name`` and ``value`` columns, see ``seatfit.fit.runner.result_tree``).
-    """
-    table = tree.get("params") if isinstance(tree, Mapping) else None
-    if not isinstance(table, Mapping) or "name" not in table or "value" not in table:
-        raise FitError("the stored fit has no params table with name and value; refit it")
-    names = [str(n) for n in np.atleast_1d(table["name"])]
-    values = np.atleast_1d(np.asarray(table["value"], dtype=float))
-    if len(names) != len(values):
-        raise FitError("the stored fit's params table has names and values of different "
-                       "lengths; refit it")
-    return dict(zip(names, values.tolist()))

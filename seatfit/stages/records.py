@@ -144,6 +144,13 @@ def read_fits(store: str | Path) -> dict[str, FitRecord]:
     return {fid: fit_from_tree(fid, t) for fid, t in sorted(tree.items()) if fid != ATTRS}
 
 
+def read_fit(store: str | Path, fit_id: str) -> FitRecord:
+    """One stored fit, /fits/<fit_id>."""
+    return fit_from_tree(fit_id, read_group(
+        Path(store), f"fits/{fit_id}", f"has no fit '{fit_id}'; see the fit ids that "
+        "'seatfit fit' printed (or h5ls the store's /fits)"))
+
+
 def fit_count(store: str | Path) -> int:
     """How many fits the store holds (0 without a store or /fits)."""
     if not Path(store).exists():
