@@ -94,8 +94,8 @@ def _identifiability(fits: list[FitRecord]) -> list[str]:
     for f in fits:
         for n, p in f.params.items():
             if p.vary and p.at_bound:
-                notes.append(f"{f.unit}: {n} is at a bound ({p['value']:.4g} in "
-                             f"[{p['lo']:.4g}, {p['hi']:.4g}])")
+                notes.append(f"{f.unit}: {n} is at a bound ({p.value:.4g} in "
+                             f"[{p.lo:.4g}, {p.hi:.4g}])")
         if f.corr is not None:
             c = np.triu(np.abs(np.nan_to_num(f.corr)), 1)
             for i, j in zip(*np.nonzero(c > 0.95)):
