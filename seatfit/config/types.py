@@ -1,0 +1,198 @@
+"""What a study config may hold: the key sets and value choices of every section, and
+the checked sections as frozen dataclasses (`LogSpec`, `SessionSpec`, `ChannelSpec`,
+`QuantitySpec`, `EstimateSpec`, `ModelSection`, `FitSection`, `ReportSection`,
+`ImpactSection`) gathered in one `StudyConfig`. No reading or checking here: the parsers
+in `measurement` and `analysis` build these types."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+TOP_KEYS = ("study", "output", "sessions", "channels", "estimate", "model", "fit", "report", "impact")
+SESSION_KEYS = ("id", "subject", "magnitude", "logs")
+LOG_KEYS = ("path", "time", "fs", "resample", "delimiter")
+CHANNEL_KEYS = ("log", "column", "units")
+ESTIMATE_KEYS = ("window", "segment_s", "averages", "overlap", "estimator", "detrend",
+                 "band_hz", "quantities")
+QUANTITY_KEYS = {
+    "transmissibility": ("name", "kind", "input", "output", "band_hz"),
+    "apparent_mass": ("name", "kind", "force", "acceleration", "plate_mass_kg", "band_hz"),
+    "impact": ("name", "kind", "force", "participants", "baseline_s", "n_sd"),
+}
+IMPACT_KEYS = ("laws", "effects", "fit", "optimizer", "seed")
+MODEL_KEYS = ("name", "effects", "fixed", "bounds", "initial", "linearisation")
+FIT_KEYS = ("targets", "target_sets", "objective", "objective_options", "weights", "optimizer", "options",
+            "seed", "per", "models", "compare_default")
+REPORT_KEYS = ("formats", "coherence_min", "cohort", "fit_sections")
+REPORT_FORMATS = ("md", "html")
+COHORT_KEYS = ("quantity", "exclude_outliers", "outlier_z", "cases", "factor", "alpha")
+# the report.cohort numbers: each in the open interval (lo, hi)
+COHORT_LIMITS = {"factor": (0.0, 1.0), "outlier_z": (0.0, math.inf), "alpha": (0.0, 1.0)}
+WEIGHTS = ("none", "random_error", "inverse_variance")
+# frequency-domain evaluation of softening springs (seatfit.models.nonlinear)
+LINEARISATIONS = ("gaussian", "envelope")
+PER = ("session", "mean", "joint")
+WINDOWS = ("hann", "hamming", "boxcar", "blackman", "flattop")
+ESTIMATORS = ("H1", "H2")
+DETRENDS = ("constant", "linear", "none")
+
+
+@dataclass(frozen=True)
+class LogSpec:
+    """Where one raw log of a session is and how its time base is given."""
+
+    name: str
+    path: Path
+    time: str | None = None        # name of the time column, in seconds
+    fs: float | None = None        # declared sampling rate (Hz); checked against `time` if both
+    resample: bool = False         # resample an irregular time base onto a uniform grid
+    delimiter: str = ","
+
+
+@dataclass(frozen=True)
+class SessionSpec:
+    id: str
+    subject: str
+    magnitude: float | None        # unweighted rms base acceleration, m/s^2
+    logs: dict[str, LogSpec]
+
+
+@dataclass(frozen=True)
+class ChannelSpec:
+    name: str
+    log: str
+    column: str
+    units: str
+
+
+@dataclass(frozen=True)
+class ImpactSpec:
+    """An impact quantity's extras: the participants table and the segmentation settings."""
+
+    participants: Path             # CSV: id, sex, mass_kg, ... (seatfit.models.impact.Participant)
+    baseline_s: float = 0.2        # unloaded start used for the bias and its SD, s
+    n_sd: float = 2.0              # corridor half-width, SDs across trials
+
+
+@dataclass(frozen=True)
+class QuantitySpec:
+    """A quantity to estimate: channel names and, for AM, the plate mass.
+
+    For ``kind: impact`` (the pelvis-impact study) ``output`` is the force channel,
+    ``input`` is empty and ``impact`` holds the participants table and settings.
+    """
+
+    name: str
+    kind: str                      # transmissibility | apparent_mass | impact
+    input: str                     # input (acceleration) channel
+    output: str                    # output channel (acceleration or force)
+    plate_mass_kg: float = 0.0
+    band_hz: tuple[float, float] | None = None   # overrides estimate.band_hz
+    impact: ImpactSpec | None = None
+
+
+@dataclass(frozen=True)
+class EstimateSpec:
+    window: str = "hann"
+    segment_s: float | None = None
+    averages: int | None = None
+    overlap: float = 0.5
+    estimator: str = "H1"
+    detrend: str = "constant"
+    band_hz: tuple[float, float] | None = None
+    quantities: tuple[QuantitySpec, ...] = ()
+
+
+@dataclass(frozen=True)
+class TargetSpec:
+    """A measured quantity to fit, and the model output it is compared with."""
+
+    quantity: str
+    output: str | None = None      # None: the model's only output of the quantity's kind
+
+
+@dataclass(frozen=True)
+class ModelSection:
+    name: str | None = None        # catalog name, alias or path (relative to the config)
+    effects: tuple[dict, ...] = ()
+    fixed: dict[str, float] = field(default_factory=dict)
+    bounds: dict[str, tuple[float, float]] = field(default_factory=dict)
+    initial: dict[str, float] = field(default_factory=dict)
+    # softening springs in the frequency domain: "gaussian" = statistical linearisation
+    # (one k_eq per spring), "envelope" = k averaged over the response envelope
+    linearisation: str = "gaussian"
+
+
+DEFAULT_OPTIMIZER = "multistart"      # the fit strategy of every vibration config by default
+
+
+@dataclass(frozen=True)
+class FitSection:
+    targets: tuple[TargetSpec, ...] = ()
+    target_sets: tuple[tuple[TargetSpec, ...], ...] = ()   # several sets, fitted in turn
+    objective: str = "qe_complex"
+    objective_options: dict[str, Any] = field(default_factory=dict)
+    weights: str = "none"
+    optimizer: str = DEFAULT_OPTIMIZER
+    options: dict[str, Any] = field(default_factory=dict)
+    seed: int = 1
+    per: str = "session"
+    models: tuple[str, ...] = ()   # model selection: several models fitted to the same targets
+    # a fit by another optimizer is also made by the default, and the verdict says when
+    # the default reaches a lower objective
+    compare_default: bool = True
+
+
+@dataclass(frozen=True)
+class ImpactSection:
+    """The ``impact:`` section: contact laws to evaluate, and how their parameters are set.
+
+    ``laws``: catalog laws (``MS``, ``impact-HC``), optionally with effects chained by ``+``
+    (``HC+two_phase``). ``effects``: effect names also applied to every law (variants;
+    where an effect does not apply, e.g. damping on HC, the variant is skipped).
+    ``fit``: False = Table 2's regressions per participant; True = fitted to the mean curve.
+    """
+
+    laws: tuple[str, ...] = ("MS", "VG", "HZ", "HC", "VO")
+    effects: tuple[str, ...] = ()
+    fit: bool = False
+    optimizer: str = "gradient"
+    seed: int = 1
+
+
+@dataclass(frozen=True)
+class ReportSection:
+    """The ``report:`` section, checked.
+
+    ``cohort``: the ``report.cohort`` options given, and always ``quantity`` (default: the
+    first fit target); `seatfit.cohort.stats.report_options` adds the statistics' defaults.
+    """
+
+    formats: tuple[str, ...] | None = None     # None: every format
+    coherence_min: float = 0.8
+    fit_sections: bool = True
+    cohort: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    path: Path                     # the config file itself
+    text: str                      # its YAML text, stored as provenance
+    study: str
+    output: Path
+    sessions: tuple[SessionSpec, ...]
+    channels: dict[str, ChannelSpec]
+    estimate: EstimateSpec
+    model: ModelSection = field(default_factory=ModelSection)
+    fit: FitSection = field(default_factory=FitSection)
+    report: ReportSection = field(default_factory=ReportSection)
+    impact: ImpactSection = field(default_factory=ImpactSection)
+
+    def quantity(self, name: str) -> QuantitySpec:
+        for q in self.estimate.quantities:
+            if q.name == name:
+                return q
+        raise KeyError(name)
