@@ -1,0 +1,167 @@
+"""Does ``seatfit diagnose`` name a hidden effect it was never tuned for? (issue #19)
+
+Each study is drawn at random (diagnose_problems.py: a random lateral-3dof-B truth,
+band, noise level, and one hidden effect of random kind, place and size, visible but
+modest, or none), written as a study config and a store with its /spectra, fitted with
+the config's defaults (`multistart`, per session) and diagnosed, exactly as a user runs
+`seatfit fit` and `seatfit diagnose`. Printed:
+
+* the confusion matrix: hidden effect (kind) x top significant suggestion (kind, or
+  "none"), and how often the top suggestion also names the right place;
+* the key parameter's error where the top suggestion is right (f0, k, mass, delay, loss
+  factor; softening: the fitted kn against the one hidden);
+* the false-alarm rate on the controls (a significant suggestion where nothing is hidden);
+* per study, how many baseline (per-session) fits reach the noise floor: where all do,
+  the base model absorbs the hidden effect session by session and only a search across
+  sessions (a joint fit) can find it;
+* time per study and candidate fits.
+
+Run: python benchmarks/bench_diagnose_random.py [--studies 12] [--seed 0] [--out JSON]
+The issue's target: >= 60 studies; right effect and place in >= 90 %, key parameter
+within 15 %; controls clean in >= 95 %.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from collections import Counter
+from pathlib import Path
+
+import yaml
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from diagnose_problems import KINDS, MAGNITUDES, DiagnoseStudy, draw  # noqa: E402
+from seatfit import pipeline                                        # noqa: E402
+from seatfit.config import load_config                              # noqa: E402
+from seatfit.io.store import transaction, write_provenance          # noqa: E402
+from seatfit.stages.records import write_spectra                    # noqa: E402
+
+SAMPLE = HERE.parent / "sample_data" / "lateral" / "data"
+
+
+def write_study(study: DiagnoseStudy, folder: Path) -> Path:
+    """The study config (three sessions of one subject, the sample logs' paths: the
+    stages read only the store here) and a store holding the study's /spectra."""
+    sessions = [{"id": sid, "subject": "s01", "magnitude": m,
+                 "logs": {"plate": {"path": str(SAMPLE / f"s01-e{i + 1}_plate.csv.gz"),
+                                    "time": "t_s"}}}
+                for i, (sid, m) in enumerate(zip(study.spectra, MAGNITUDES))]
+    config = {
+        "study": f"random-{study.index}", "output": str(folder / "store.h5"),
+        "sessions": sessions,
+        "channels": {"seat_acc": {"log": "plate", "column": "Ay_plate", "units": "m/s^2"},
+                     "seat_force": {"log": "plate", "column": "Fy_total", "units": "N"}},
+        "estimate": {"window": "hann", "segment_s": 8.0, "overlap": 0.5, "estimator": "H1",
+                     "detrend": "constant", "band_hz": [0.25, float(study.f_hi)],
+                     "quantities": [{"name": "am", "kind": "apparent_mass",
+                                     "force": "seat_force", "acceleration": "seat_acc",
+                                     "plate_mass_kg": 0.0}]},
+        "model": {"name": "lateral-3dof-B", "fixed": {"m_f": float(study.truth["m_f"])}},
+        "fit": {"targets": ["am"], "objective": "qe_complex", "seed": 3, "per": "session"},
+    }
+    path = folder / "study.yaml"
+    path.write_text(yaml.safe_dump(config, sort_keys=False))
+    cfg = load_config(path)
+    with transaction(cfg.output, study=cfg.study, config_text=cfg.text) as f:
+        write_spectra(f, {sid: {"am": (frf, {}, None)} for sid, frf in study.spectra.items()})
+        write_provenance(f, "estimate", [path], cfg.fit.seed, ["bench_diagnose_random"])
+    return path
+
+
+def key_error(study: DiagnoseStudy, top: dict) -> float | None:
+    """Relative error of the top suggestion's key parameter, where it names the hidden
+    effect and place."""
+    e = study.effect
+    name = {"attached_mass": "f0_hz", "link": f"k_l_{e['at']}", "rigid_mass": "m_rigid",
+            "delay": f"tau_{e['at']}", "hysteretic_damping": f"eta_{e['at']}",
+            "softening": f"kn_{e['at']}"}[e["effect"]]
+    truth = e["kn"] if e["effect"] == "softening" else e.get(
+        {"attached_mass": "f0_hz", "link": "k", "rigid_mass": "mass_kg", "delay": "tau_s",
+         "hysteretic_damping": "eta"}[e["effect"]])
+    fitted = top["params"].get(name)
+    if e["effect"] == "attached_mass":
+        p = top["params"]
+        k, m = p.get(f"k_a_{e['at']}"), p.get(f"m_a_{e['at']}")
+        fitted = None if not (k and m) else (k / m) ** 0.5 / (2 * 3.141592653589793)
+    return None if fitted is None else abs(fitted / truth - 1)
+
+
+def run_one(study: DiagnoseStudy) -> dict:
+    with tempfile.TemporaryDirectory() as tmp:
+        path = write_study(study, Path(tmp))
+        t0 = time.perf_counter()
+        fits = pipeline.fit(path)
+        out = pipeline.diagnose(path)
+        wall = time.perf_counter() - t0
+    # the baseline fits' verdicts: an effect the base model absorbs leaves nothing to find
+    floor = sum(f["verdict"]["noise_floor"] == "reached" for f in fits)
+    significant = [s for s in out["suggestions"] if s["significant"]]
+    top = significant[0] if significant else None
+    found = "none" if top is None else f"{top['effect']} at {top['at']}"
+    right = found == study.hidden
+    return {"index": study.index, "hidden": study.hidden, "found": found,
+            "hidden_kind": "none" if study.effect is None else study.effect["effect"],
+            "found_kind": "none" if top is None else top["effect"],
+            "right": right, "change": study.change, "noise": study.noise, "f_hi": study.f_hi,
+            "key_error": key_error(study, top) if right and study.effect else None,
+            "delta_bic": None if top is None else top["delta_bic"],
+            "candidates": len(out["suggestions"]), "baseline_at_floor": f"{floor}/{len(fits)}",
+            "wall_s": wall}
+
+
+def print_summary(rows: list[dict]) -> None:
+    kinds = list(KINDS)
+    found_kinds = kinds + sorted({r["found_kind"] for r in rows} - set(kinds))
+    counts = Counter((r["hidden_kind"], r["found_kind"]) for r in rows)
+    width = max(len(k) for k in found_kinds) + 1
+    print("confusion (rows: hidden effect; columns: top significant suggestion)")
+    print(" " * width + "".join(f"{k[:10]:>11}" for k in found_kinds))
+    for h in kinds:
+        if any(r["hidden_kind"] == h for r in rows):
+            print(f"{h:<{width}}" + "".join(f"{counts[(h, f)]:>11}" for f in found_kinds))
+    hidden = [r for r in rows if r["hidden_kind"] != "none"]
+    controls = [r for r in rows if r["hidden_kind"] == "none"]
+    if hidden:
+        right = [r for r in hidden if r["right"]]
+        within = [r for r in right if r["key_error"] is not None and r["key_error"] <= 0.15]
+        print(f"hidden effects: {len(right)} of {len(hidden)} named with their place "
+              f"({100 * len(right) / len(hidden):.0f} %); key parameter within 15 %: "
+              f"{len(within)} of {len(right)}")
+    if controls:
+        alarms = [r for r in controls if r["found_kind"] != "none"]
+        print(f"controls: {len(alarms)} of {len(controls)} with a significant suggestion "
+              f"(false alarms: {', '.join(r['found'] for r in alarms) or 'none'})")
+    walls = sorted(r["wall_s"] for r in rows)
+    print(f"time per study (fit + diagnose): median {walls[len(walls) // 2]:.0f} s, "
+          f"max {walls[-1]:.0f} s; candidates per diagnosis: "
+          f"{sorted({r['candidates'] for r in rows})}")
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--studies", type=int, default=12)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", type=Path, help="write every study's row as JSON")
+    args = parser.parse_args(argv)
+    rows = []
+    for i in range(args.studies):
+        study = draw(args.seed, i)
+        row = run_one(study)
+        rows.append(row)
+        key = "" if row["key_error"] is None else f"  key off {100 * row['key_error']:.1f} %"
+        print(f"{i:3d}  hidden {row['hidden']:<28} change {100 * row['change']:4.1f} %  "
+              f"baseline at floor {row['baseline_at_floor']}  found {row['found']:<28} "
+              f"{'right' if row['right'] else 'WRONG'}{key}  {row['wall_s']:.0f} s", flush=True)
+    print_summary(rows)
+    if args.out:
+        args.out.write_text(json.dumps(rows, indent=1))
+
+
+if __name__ == "__main__":
+    main()
