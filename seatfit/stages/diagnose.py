@@ -95,6 +95,12 @@ def diagnose(config_path: str | Path, fit_id: str | None = None, store: str | Pa
     if model is not None:
         raise OptionError("--model applies to impact studies only; a vibration diagnosis "
                           "starts from the fit (--fit)")
+    return _diagnose_fits(cfg, fit_id, store, write_config, argv, progress)
+
+
+def _diagnose_fits(cfg: StudyConfig, fit_id, store: Path, write_config, argv, progress) -> dict:
+    """A vibration study's diagnosis (JSON-able, with ``_notes`` for the console); the
+    candidates' fits and the diagnosis stored."""
     spectra = read_spectra(store)
     fits = read_fits(store)
     baseline = _baseline(fits, fit_id, store, {t.quantity for t in target_sets(cfg)[0]})

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from seatfit.checks import Problems
 from seatfit.config import QuantitySpec, StudyConfig, load_config
 from seatfit.errors import ConfigError, DataError
 from seatfit.impact.metrics import format_comparison
@@ -34,11 +35,10 @@ def check_laws(cfg: StudyConfig) -> None:
     """Every law and effect name of the config's ``impact.laws`` and ``impact.effects`` is
     known: else one ConfigError naming each key (checked by every impact stage before
     its work; config.py knows no model names)."""
-    problems = law_spec_problems(cfg.impact.laws, cfg.impact.effects)
-    if problems:
-        n = len(problems)
-        raise ConfigError(f"{cfg.path}: {n} problem{'s' if n > 1 else ''} in the config: "
-                          + "; ".join(f"{k}: {m}" for k, m in problems))
+    problems = Problems(str(cfg.path), ConfigError, "config")
+    for key, message in law_spec_problems(cfg.impact.laws, cfg.impact.effects):
+        problems.add(key, message)
+    problems.raise_if_any()
 
 
 def impact_quantity(cfg: StudyConfig) -> QuantitySpec:
