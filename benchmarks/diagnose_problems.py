@@ -143,7 +143,8 @@ def _responses(kind, at, size, spec, full, freq) -> tuple[list[np.ndarray], dict
             k = _equivalent_k(soft, full, at, kn, freq, psd)
             if k is None:
                 return None, None
-            out.append(soft.frf(freq, {**full, k_name: k}, outputs=["apparent_mass"])["apparent_mass"])
+            H = soft.frf(freq, {**full, k_name: k}, outputs=["apparent_mass"])
+            out.append(H["apparent_mass"])
         return out, {"effect": "softening", "at": at, "kn": kn}
     entry = {"effect": kind, "at": at, **{k: v for k, v in size.items()}}
     model = build(apply_effects(spec, [entry]))

@@ -6,11 +6,11 @@ place (spawn index), and the spectra the unit needs. The worker rebuilds the Lin
 and the FitProblem itself (``models.mechanism.build`` caches derivations per process;
 compiled sympy functions do not pickle), so nothing heavy crosses a process boundary.
 
-Job ``i`` always draws from ``np.random.default_rng(np.random.SeedSequence(seed,
-spawn_key=(i,)))``, exactly as the fit stage (``seatfit.stages.fit``) numbers them, so the results are bit-identical
-whether they run in this process, in N local processes or on a Dask cluster. Results come
-back in job order whatever order they finish in. A job that raises comes back as a
-:class:`JobFailure` naming its unit; the other jobs still run.
+Job ``i`` (the fit stage, ``seatfit.stages.fit``, numbers them) always draws from
+``np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(i,)))``, so the results
+are bit-identical whether they run in this process, in N local processes or on a Dask
+cluster. Results come back in job order whatever order they finish in. A job that raises
+comes back as a :class:`JobFailure` naming its unit; the other jobs still run.
 
 Engines (``run_jobs``):
 
