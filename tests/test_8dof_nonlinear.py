@@ -39,6 +39,7 @@ import pytest
 from scipy.special import gamma
 
 from seatfit.config import LINEARISATIONS
+from seatfit.errors import ModelError
 from seatfit.fit.problem import FitProblem, Measured, parameter_set
 from seatfit.models.mechanism import build
 from seatfit.models.nonlinear import (K_FLOOR, SQRT_8_OVER_PI, envelope_sets,
@@ -248,3 +249,30 @@ def test_table4_kn_lose_the_front_thigh_at_1_ms2():
     motion = random_excitation(60.0, FS, 1.0, np.random.default_rng(11), (0.25, 30.0))
     with pytest.raises(SimulationError, match="lose their stiffness"):
         simulate("vertical-8dof-localised-nl", motion, outputs=["AMzz"])
+
+
+def test_a_singular_set_in_a_batch_is_nan_and_the_others_are_solved_as_alone():
+    """A set whose dynamic stiffness is singular (a coordinate with no mass, stiffness or
+    damping: an optimiser's trial point) gets NaN responses, as the fit's evaluator gives
+    it, instead of failing the batch; the other sets are linearised as when alone."""
+    from seatfit.effects import apply_effects
+    from seatfit.models.spec import load_model
+
+    spec = apply_effects(load_model("lateral-3dof-B"),
+                         [{"effect": "softening", "at": "k3", "kn": 2.0e5}])
+    model = build(spec)
+    soft = softening_elements(model)
+    f = np.arange(2, 81) * 0.125
+    psd = np.full(f.size, 1.0 / (f[-1] - f[0]))
+    good = model.defaults.copy()
+    bad = good.copy()
+    for name in ("m1", "k1", "c1", "k2", "c2"):        # coordinate x1 holds nothing
+        bad[model.param_names.index(name)] = 0.0
+    with pytest.raises(ModelError, match="singular"):
+        model.frf(f, bad)
+    out = equivalent_parameters(model, np.stack([good, bad, good]), f, psd, soft)
+    alone = equivalent_parameters(model, good[None, :], f, psd, soft)[0]
+    for i in (0, 2):
+        np.testing.assert_allclose(out[i], alone, rtol=1e-12, atol=0)
+    H = model.evaluator(f, ["apparent_mass"], singular="nan")(out)["apparent_mass"]
+    assert np.isnan(H[1]).all() and np.isfinite(H[[0, 2]]).all()

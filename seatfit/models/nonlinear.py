@@ -218,14 +218,18 @@ def softening_elements(model) -> list[Softening]:
 
 
 def stretch_rms(model, P: np.ndarray, freq_hz: np.ndarray, input_psd: np.ndarray,
-                output: str | Sequence[str]) -> np.ndarray:
+                output: str | Sequence[str], singular: str = "raise") -> np.ndarray:
     """rms stretch (m) of elements for each parameter set, from one FRF evaluation.
 
     ``output``: a deflection output name, giving (n_sets,), or a list of them, giving
-    (n_sets, len(output)).
+    (n_sets, len(output)). ``singular="nan"``: a set whose dynamic stiffness is singular
+    gets NaN (``P`` then an (n_sets, n_par) array) instead of raising a ModelError.
     """
     names = [output] if isinstance(output, str) else list(output)
-    H = model.frf(freq_hz, P, outputs=names)
+    if singular == "nan":
+        H = model.evaluator(freq_hz, names, singular="nan")(np.atleast_2d(np.asarray(P, float)))
+    else:
+        H = model.frf(freq_hz, P, outputs=names)
     rms = np.stack([np.sqrt(np.trapezoid(np.abs(np.atleast_2d(H[n])) ** 2 * input_psd[None, :],
                                          freq_hz, axis=-1)) for n in names], axis=-1)
     return rms[:, 0] if isinstance(output, str) else rms
@@ -266,8 +270,13 @@ def equivalent_parameters(model, P: np.ndarray, freq_hz: np.ndarray, input_psd: 
     xs, gs = [], []                                   # the last steps' x and g(x)
     for _ in range(iterations):
         P[:, k_cols] = x * k0
-        sigma = stretch_rms(model, P, freq_hz, input_psd, outputs)
-        g = np.maximum(equivalent_stiffness(k0, kn, sigma), K_FLOOR * k0) / k0
+        sigma = stretch_rms(model, P, freq_hz, input_psd, outputs, singular="nan")
+        # a set that is singular at these stiffnesses stays there (its response is NaN,
+        # as the fit's evaluator gives it): one such set in a batch must not fail the others
+        singular = ~np.isfinite(sigma).all(axis=1)
+        g = np.maximum(equivalent_stiffness(k0, kn, np.where(singular[:, None], 0.0, sigma)),
+                       K_FLOOR * k0) / k0
+        g[singular] = x[singular]
         if np.max(np.abs(g - x)) < rtol:
             break
         xs, gs = (xs + [x])[-ANDERSON_DEPTH - 1:], (gs + [g])[-ANDERSON_DEPTH - 1:]
