@@ -20,7 +20,7 @@ from ..fit.optimizers.base import check_options
 from ..fit.plan import model_names, plan, target_sets
 from ..fit.record import FitRecord
 from ..io.store import transaction, write_provenance
-from .records import fit_count, read_spectra, write_fits
+from .records import next_fit_number, read_spectra, write_fits
 
 
 @dataclass
@@ -110,8 +110,8 @@ def write_run(run: FitRun, argv: list[str] | None = None) -> list[str]:
     fit lands, whatever failed). Returns the new fit ids."""
     if not run.results:
         return []
-    label = f"fit-{fit_count(run.store) + 1:03d}"
     with transaction(run.store, study=run.cfg.study, config_text=run.cfg.text) as f:
+        label = f"fit-{next_fit_number(f):03d}"        # the run is named by its first fit
         ids = write_fits(f, run.results, [label] * len(run.results))
         write_provenance(f, "fit", [run.cfg.path], run.seed, argv)
     return ids

@@ -151,22 +151,17 @@ def read_fit(store: str | Path, fit_id: str) -> FitRecord:
         "'seatfit fit' printed (or h5ls the store's /fits)"))
 
 
-def fit_count(store: str | Path) -> int:
-    """How many fits the store holds (0 without a store or /fits)."""
-    if not Path(store).exists():
-        return 0
-    with h5py.File(store, "r") as f:
-        return len(f["fits"]) if "fits" in f else 0
+def next_fit_number(f: h5py.File) -> int:
+    """The number the next fit written to this open store gets (fit ids count every fit)."""
+    return len(f["fits"]) + 1 if "fits" in f else 1
 
 
 def write_fits(f: h5py.File, records: list[FitRecord], runs: list[str]) -> list[str]:
     """Add ``records`` to /fits, each with its run label; returns their new fit ids."""
+    first = next_fit_number(f)
     group = f.require_group("fits")
-    first = len(group) + 1
     ids = [f"{first + i:03d}-{r.model}-{r.unit}" for i, r in enumerate(records)]
     for fit_id, r, run in zip(ids, records, runs):
-        if fit_id in group:
-            raise StoreError(f"{f.filename}: fit '{fit_id}' exists already")
         write_tree(group.create_group(fit_id), fit_tree(replace(r, fit_id=fit_id, run=run)))
     return ids
 
