@@ -143,13 +143,27 @@ def diagnosis(out: dict, notes: dict) -> str:
     lines.append("[[Suggestions]] (best first)")
     if not out["suggestions"]:
         lines.append("    none")
-    rows = [("rank", "effect", "at", "before", "after", "reduction", "dBIC", "significant")]
+    rows = [("rank", "effect", "at", "before", "after", "reduction", "dBIC", "size (sigma)",
+             "significant")]
     for i, s in enumerate(out["suggestions"], 1):
+        mark = "implausible" if s.get("implausible") else (
+            ("yes, ambiguous" if s.get("ambiguous") else "yes") if s["significant"] else "no")
         rows.append((str(i), s["effect"], s["at"], _g(s["value_before"], 5),
                      _g(s["value_after"], 5), f"{100 * s['reduction']:.0f} %",
-                     f"{s['delta_bic']:.1f}", "yes" if s["significant"] else "no"))
+                     f"{s['delta_bic']:.1f}", _g(s.get("effect_size_sigma"), 3), mark))
     if out["suggestions"]:
         lines += table(rows)
+        for s in out["suggestions"]:
+            if s.get("implausible"):
+                lines.append(f"    {s['effect']} at {s['at']} is implausible: {s['implausible']}")
+        top_significant = next((s for s in out["suggestions"] if s["significant"]), None)
+        if top_significant and top_significant.get("ambiguous"):
+            lines.append(f"    ambiguous: {top_significant['ambiguous']}")
+        if out.get("calibration"):
+            c = out["calibration"]
+            lines.append(f"    significance: dBIC below {c['threshold']:.1f} (parametric "
+                         f"bootstrap of the baseline, {c['replicates']} replicates: "
+                         f"false alarms under {100 * c['false_alarm_rate']:.0f} %)")
         top = out["suggestions"][0]
         params = ", ".join(f"{k} = {_g(v, 4)}" for k, v in top["params"].items())
         lines.append(f"    top: {top['effect']} at {top['at']}: {params}")

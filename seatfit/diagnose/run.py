@@ -3,9 +3,11 @@
 Stage code: config, spectra and the baseline FitRecords in, a Diagnosis out (with every
 candidate's fits, which the pipeline adds to the store so the report's ladder shows them).
 
-Candidates are searched and scored by chi-square (residuals in units of the random
-error, ``search.search_objective``): the baseline is first refitted that way (warm
-start), so baseline and candidates are compared on the same footing. Each candidate is
+Candidates are searched and scored by chi-square: complex residuals in units of the
+error budget (``fit.budget``: the random error and the window's bias of the baseline
+model), also for a study whose objective compares moduli (``search.SEARCH_OBJECTIVE``).
+The baseline is first refitted that way (warm start), so baseline and candidates are
+compared on the same footing. Each candidate is
 then polished by the study's own objective, which gives ``value_after`` and the fit that
 is stored.
 """
@@ -17,18 +19,20 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..effects import apply_effects
+from ..fit.budget import with_bias
 from ..fit.plan import plan
 from ..fit.record import FitRecord
 from ..fit.runner import run_fit
 from ..fit.verdict import scaled_residuals
 from ..models.mechanism import build
 from ..models.spec import load_model
+from .judge import MIN_EFFECT_SIGMA, ambiguity, effect_size, implausible
 from .residuals import Failure, find_failures
 from ..fit.metrics import SIGNIFICANT_DBIC
 from ..config import DEFAULT_OPTIMIZER
 from .search import (Candidate, Score, candidates, clipped_start,
                      config_entry, mean_values, refit, score,
-                     search_objective, softening_guess, trends, variants)
+                     SEARCH_OBJECTIVE, softening_guess, trends, variants)
 
 EXPLORE = 2      # candidates refitted from many starts after the first ranking
 
@@ -62,13 +66,18 @@ class Diagnosis:
                 "params": {k: float(v) for k, v in c.params.items()},
                 "value_before": c.value_before, "value_after": c.value_after,
                 "reduction": 1.0 - c.value_after / c.value_before if c.value_before > 0 else 0.0,
-                "delta_bic": c.delta_bic, "significant": significant(c)}
+                "delta_bic": c.delta_bic, "effect_size_sigma": c.effect_size,
+                "implausible": c.implausible, "ambiguous": c.ambiguous,
+                "significant": significant(c)}
                 for c in self.suggestions],
         }
 
 
-def significant(c: Candidate) -> bool:
-    return c.delta_bic < SIGNIFICANT_DBIC and c.holds_out is not False
+def significant(c: Candidate, threshold: float = SIGNIFICANT_DBIC) -> bool:
+    """BIC falls by more than the threshold, the gain holds out of sample (where that can
+    be checked), the effect matters (``judge.effect_size``) and is physical."""
+    return (c.delta_bic < threshold and c.holds_out is not False
+            and c.effect_size >= MIN_EFFECT_SIGMA and c.implausible is None)
 
 
 def baseline_per(fits: list[FitRecord]) -> str:
@@ -120,7 +129,9 @@ class _Context:
     baseline: list
     reference: Score = None           # the baseline refitted by chi-square
     reference_fits: dict = None       # unit -> FitRecord of that refit
+    reference_pairs: list = None      # [(problem, FitRecord)] of that refit
     joint_ref: Score | None = None    # ... and jointly over all sessions (for softening)
+    joint_pairs: list | None = None
     joint_value: float | None = None  # the joint baseline's value by the study's objective
 
 
@@ -147,7 +158,7 @@ class _HoldOut:
                               sessions=train, seed=self.seed, chi2=True)
             (_, held), = plan(self.cfg, self.spectra, model, per="joint", sessions=test,
                               starts={"*": clipped_start(model, fit.values)},
-                              objective=search_objective(self.cfg), weights="inverse_variance")
+                              objective=SEARCH_OBJECTIVE, weights="inverse_variance")
             r = scaled_residuals(held, held.x0)
             out.append(float(r @ r))
         self._cache[key] = out
@@ -189,6 +200,9 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     per = baseline_per(baseline)
     baseline, refits = converged_baseline(cfg, spectra, model, baseline, per, seed)
     by_unit = {f.unit: f for f in baseline}
+    # judged against random error plus the estimator's blurring of the baseline model
+    spectra = with_bias(spectra, [(p, _values(p, by_unit[u])) for u, p in
+                                  plan(cfg, spectra, model, per=per)], cfg.estimate.window)
     units = plan(cfg, spectra, model, per=per)
     failures = []
     for unit, problem in units:
@@ -202,10 +216,12 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     fitted = {u: f.values for u, f in by_unit.items()}
     ref = refit(cfg, spectra, model, fitted, per=per, seed=seed, chi2=True)
     ctx.reference, ctx.reference_fits = _score(ref), {f.unit: f for _, f in ref}
+    ctx.reference_pairs = ref
     stiffness_trends = trends(baseline, cfg.sessions) if per in ("session", "mean") else {}
     kinds = {q.name: q.kind for q in cfg.estimate.quantities}
     outputs = {m.quantity: m.output for m in units[0][1].measured}
-    cands = candidates(spec, failures, kinds, outputs, stiffness_trends)
+    n_magnitudes = len({s.magnitude for s in cfg.sessions if s.magnitude is not None})
+    cands = candidates(spec, failures, kinds, outputs, stiffness_trends, n_magnitudes)
     # stage 1: every candidate from its first guess; stage 2: explore the best few
     for i, cand in enumerate(cands):
         if progress:
@@ -221,7 +237,13 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
             cand_err = holdout.errors(f"cand{i}", build(apply_effects(spec, [cand.effect])),
                                       mean_values(cand.fits))
             cand.holds_out = all(c < b for c, b in zip(cand_err, base_err))
-    ranked = sorted(cands, key=lambda c: c.delta_bic)
+        cand.effect_size = effect_size(ctx.joint_pairs if cand.joint else ctx.reference_pairs,
+                                       cand.pairs)
+        cand.implausible = implausible(cand, spec, ctx.base_start, ctx.band)
+    # an implausible effect is never ranked first, whatever its BIC
+    ranked = sorted(cands, key=lambda c: (c.implausible is not None, c.delta_bic))
+    for i, why in ambiguity(ranked, significant, ctx.band).items():
+        ranked[i].ambiguous = why
     new_fits = [replace(f, effects=(*base_fit.effects, config_entry(c)))
                 for c in ranked for f in c.fits]
     if refits:                      # the better baseline is kept too, as the first block
@@ -238,7 +260,7 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
         if ctx.joint_ref is None:
             ref = refit(ctx.cfg, ctx.spectra, ctx.model, {"*": ctx.base_start}, per="joint",
                         seed=ctx.seed, chi2=True)
-            ctx.joint_ref = _score(ref)
+            ctx.joint_ref, ctx.joint_pairs = _score(ref), ref
             (_, polished), = refit(ctx.cfg, ctx.spectra, ctx.model,
                                    {"*": ref[0][1].values},
                                    per="joint", seed=ctx.seed)
@@ -275,7 +297,7 @@ def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool) ->
     specs = specs if explore else specs[:1]
     out = []
     units = plan(ctx.cfg, ctx.spectra, model_c, per=ctx.per,
-                 objective=search_objective(ctx.cfg),
+                 objective=SEARCH_OBJECTIVE,
                  weights="inverse_variance")
     for i, (unit, problem) in enumerate(units):
         fitted = ctx.reference_fits[unit].values

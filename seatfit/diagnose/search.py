@@ -35,6 +35,10 @@ from ..fit.verdict import independent_count, scaled_residuals
 from ..models.nonlinear import stretch_rms
 from .residuals import Failure
 
+# The chi-square objective candidates are fitted and scored by: complex residuals, whatever
+# the study's own objective. Every estimate measures the phase, and an effect that shows
+# in it (a channel delay) must count even when the study fits moduli.
+SEARCH_OBJECTIVE = "qe_complex"
 TREND_T = 3.0              # |t| of a parameter's slope against magnitude that makes a trend
 
 
@@ -61,6 +65,9 @@ class Candidate:
     value_before: float = math.nan     # the study's objective without / with the effect
     value_after: float = math.nan
     holds_out: bool | None = None
+    effect_size: float = math.nan      # judge.effect_size: band rms change, in sigma
+    implausible: str | None = None     # why the fitted effect is not physical
+    ambiguous: str | None = None       # the close rival(s), and what would separate them
     params: dict = field(default_factory=dict)
     pairs: list = field(default_factory=list)   # [(problem, fit)] per unit
 
@@ -71,14 +78,6 @@ class Candidate:
     @property
     def at(self) -> str:
         return str(self.effect.get("at", "base"))
-
-
-def search_objective(cfg) -> str:
-    """The chi-square objective candidates are fitted and scored by (modulus if the
-    study's objective ignores the phase)."""
-    from ..fit import objectives
-    modulus = objectives.get(cfg.fit.objective).compares_modulus(**cfg.fit.objective_options)
-    return "qe_modulus" if modulus else "qe_complex"
 
 
 def score(pairs) -> Score:
@@ -124,7 +123,8 @@ def trends(baseline: list[FitRecord], sessions) -> dict[str, float]:
 
 
 def candidates(spec, failures: list[Failure], quantity_kinds: dict[str, str],
-               output_of: dict[str, str], stiffness_trends: dict[str, float]) -> list[Candidate]:
+               output_of: dict[str, str], stiffness_trends: dict[str, float],
+               n_magnitudes: int = 0) -> list[Candidate]:
     """Effects worth trying, with first guesses from the failures (deduplicated)."""
     moving = [b for b, body in spec.bodies.items() if body.moves_with is None]
     out: dict[tuple, Candidate] = {}
@@ -174,10 +174,15 @@ def candidates(spec, failures: list[Failure], quantity_kinds: dict[str, str],
         for e in spec.elements:
             if e.k is not None and e.eta is None:
                 add({"effect": "hysteretic_damping", "at": e.key, "eta": 0.1})
+    # softening shows across magnitudes, in a joint fit: per-session fits absorb it and
+    # their trend test can be weak. From three magnitudes every stiffness whose
+    # per-session values fall with magnitude at all is tried; with two, where they fall
+    # significantly (|t| > TREND_T)
     keys = {e.k: e.key for e in spec.elements if e.k is not None and e.kn is None}
-    for k_name, t in stiffness_trends.items():
-        if t <= -TREND_T and k_name in keys:
-            add({"effect": "softening", "at": keys[k_name]}, joint=True)
+    for k_name, key in keys.items():
+        t = stiffness_trends.get(k_name)
+        if t is not None and (t <= -TREND_T or (n_magnitudes >= 3 and t < 0)):
+            add({"effect": "softening", "at": key}, joint=True)
     return list(out.values())
 
 
@@ -242,7 +247,7 @@ def refit(cfg, spectra, model, starts: dict[str, dict], *, per=None, sessions=No
     study's own.
     """
     starts = {unit: clipped_start(model, values) for unit, values in starts.items()}
-    extra = {"objective": search_objective(cfg), "weights": "inverse_variance"} if chi2 else {}
+    extra = {"objective": SEARCH_OBJECTIVE, "weights": "inverse_variance"} if chi2 else {}
     out = []
     for i, (unit, problem) in enumerate(plan(cfg, spectra, model, per=per, sessions=sessions,
                                              starts=starts, **extra)):

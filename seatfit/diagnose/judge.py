@@ -1,0 +1,110 @@
+"""Whether a fitted candidate is believable: it matters, it is physical, it is unique.
+
+Three judgements beyond the BIC (:mod:`.search`), each stored with the suggestion:
+
+* **effect size** (:func:`effect_size`): how far the candidate's model curve moves from
+  the baseline's, in units of the error budget, over a band and not at one line: the
+  largest root-mean-square of ``|H_cand - H_base| / sigma`` over any run of
+  ``MIN_BAND_INDEPENDENT`` independent lines (more lines where adjacent lines are
+  correlated). Below ``MIN_EFFECT_SIGMA`` the effect is too small to matter whatever its
+  BIC: a chance band that any extra freedom absorbs.
+* **plausible** (:func:`implausible`): a fitted effect outside its physical range, as
+  declared here per effect, is marked ``implausible`` and never ranked first: an attached
+  resonance outside the band (below it the "mass" is a static stiffness, above it a
+  constant), an attached or rigid mass over half the body's, a loss factor over 1, or an effect's parameter at
+  a bound of its range (other than a lower bound of zero, which just removes the term: a null effect,
+  judged by its size).
+* **ambiguous** (:func:`ambiguity`): significant candidates within ``AMBIGUOUS_DBIC`` of
+  the best are all named, with what measurement would tell them apart.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+MIN_BAND_INDEPENDENT = 5       # independent lines a change must cover to matter
+MIN_EFFECT_SIGMA = 1.0         # ... with this rms change in units of the error budget
+AMBIGUOUS_DBIC = 6.0           # "strong" evidence on Kass & Raftery's scale (2 ln B > 6)
+MAX_MASS_FRACTION = 0.5        # of the body's moving mass
+MAX_LOSS_FACTOR = 1.0
+
+
+def effect_size(base_pairs, cand_pairs) -> float:
+    """Largest band rms of the change of the model curves in error-budget units (module
+    docstring); ``*_pairs`` are [(problem, FitRecord)] per unit, the same units and
+    targets in both."""
+    best = 0.0
+    for (pb, fb), (pc, fc) in zip(base_pairs, cand_pairs):
+        hb = pb.responses(np.array([[fb.params[n].value for n in pb.names]]))
+        hc = pc.responses(np.array([[fc.params[n].value for n in pc.names]]))
+        for m, b, c in zip(pb.measured, hb, hc):
+            if m.frf.random_error is None:
+                continue
+            sigma = np.asarray(m.frf.random_error) * np.abs(m.frf.H)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                z2 = np.nan_to_num(np.abs(c[0] - b[0]) ** 2 / sigma ** 2, nan=0.0, posinf=0.0)
+            fraction = m.frf.independent_fraction or 1.0
+            width = min(z2.size, max(1, math.ceil(MIN_BAND_INDEPENDENT / fraction)))
+            run = np.convolve(z2, np.ones(width) / width, mode="valid")
+            best = max(best, float(np.sqrt(run.max())) if run.size else 0.0)
+    return best
+
+
+def _body_mass(spec, values: dict) -> float:
+    return float(sum(values.get(b.mass, 0.0) for b in spec.bodies.values()
+                     if b.moves_with is None and isinstance(b.mass, str)))
+
+
+def implausible(candidate, spec, baseline_values: dict, band_hz: tuple[float, float]
+                ) -> str | None:
+    """Why a fitted candidate is not physical (module docstring), or None."""
+    p, at, name = candidate.params, candidate.at, candidate.name
+    if not p:
+        return None
+    body = _body_mass(spec, baseline_values)
+    if name == "attached_mass":
+        m, k = p.get(f"m_a_{at}", 0.0), p.get(f"k_a_{at}", 0.0)
+        f0 = math.sqrt(k / m) / (2 * math.pi) if m > 0 and k > 0 else 0.0
+        if not band_hz[0] <= f0 <= band_hz[1]:
+            return (f"its resonance ({f0:.4g} Hz) lies outside the band "
+                    f"{band_hz[0]:.4g}-{band_hz[1]:.4g} Hz")
+        if body and m > MAX_MASS_FRACTION * body:
+            return f"its mass ({m:.4g} kg) is over half the body's ({body:.4g} kg)"
+    if name == "rigid_mass" and body and abs(p.get("m_rigid", 0.0)) > MAX_MASS_FRACTION * body:
+        return f"its mass ({p['m_rigid']:.4g} kg) is over half the body's ({body:.4g} kg)"
+    if name == "hysteretic_damping" and p.get(f"eta_{at}", 0.0) > MAX_LOSS_FACTOR:
+        return f"its loss factor ({p[f'eta_{at}']:.4g}) is over {MAX_LOSS_FACTOR:g}"
+    for fit in candidate.fits:
+        for n in p:
+            e = fit.params.get(n)
+            at_zero = e is not None and e.lo == 0 and abs(e.value) <= abs(e.hi - e.value)
+            if e is not None and e.vary and e.at_bound and not at_zero:
+                return f"{n} is at a bound of its range ({e.value:.4g} in [{e.lo:.4g}, {e.hi:.4g}])"
+    return None
+
+
+def _separates(a, b, band_hz) -> str:
+    """What measurement would tell two candidates apart (one line)."""
+    if a.at != b.at and "base" not in (a.at, b.at):
+        return (f"a transmissibility to {a.at} and to {b.at} would separate "
+                f"{a.name} at {a.at} from {b.name} at {b.at}")
+    if a.name != b.name:
+        return (f"a wider band (below {band_hz[0]:.4g} Hz or above {band_hz[1]:.4g} Hz) or a "
+                f"second measured quantity would separate {a.name} from {b.name}")
+    return f"a second measured quantity would separate {a.name} at {a.at} from {b.at}"
+
+
+def ambiguity(ranked, is_significant, band_hz) -> dict[int, str]:
+    """{index in ranked: why it is ambiguous} for the significant candidates within
+    ``AMBIGUOUS_DBIC`` of the best significant one (both named, module docstring)."""
+    sig = [i for i, c in enumerate(ranked) if is_significant(c)]
+    if len(sig) < 2:
+        return {}
+    best = ranked[sig[0]]
+    close = [i for i in sig[1:] if ranked[i].delta_bic - best.delta_bic < AMBIGUOUS_DBIC]
+    out = {i: _separates(best, ranked[i], band_hz) for i in close}
+    if out:
+        out[sig[0]] = "; ".join(out.values())
+    return out
