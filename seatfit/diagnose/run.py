@@ -14,6 +14,7 @@ is stored.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -26,6 +27,8 @@ from ..fit.runner import run_fit
 from ..fit.verdict import scaled_residuals
 from ..models.mechanism import build
 from ..models.spec import load_model
+from .calibrate import (MIN_REPLICATES, REPLICATES, Calibration, replicate, settled,
+                        threshold_from)
 from .judge import MIN_EFFECT_SIGMA, ambiguity, effect_size, implausible
 from .residuals import Failure, find_failures
 from ..fit.metrics import SIGNIFICANT_DBIC
@@ -47,6 +50,7 @@ class Diagnosis:
     suggestions: list[Candidate]
     new_fits: list[FitRecord] = field(default_factory=list)
     refits: list[dict] = field(default_factory=list)   # units whose baseline was improved
+    calibration: Calibration | None = None             # the bootstrap's threshold
 
     @property
     def baseline_note(self) -> str | None:
@@ -55,6 +59,10 @@ class Diagnosis:
             return None
         return (f"the baseline had not converged: the default strategy ({DEFAULT_OPTIMIZER}) "
                 f"fits {len(self.refits)} unit(s) better; diagnosed from the better baseline")
+
+    @property
+    def threshold(self) -> float:
+        return self.calibration.threshold if self.calibration else SIGNIFICANT_DBIC
 
     def as_json(self) -> dict:
         return {
@@ -68,8 +76,9 @@ class Diagnosis:
                 "reduction": 1.0 - c.value_after / c.value_before if c.value_before > 0 else 0.0,
                 "delta_bic": c.delta_bic, "effect_size_sigma": c.effect_size,
                 "implausible": c.implausible, "ambiguous": c.ambiguous,
-                "significant": significant(c)}
+                "significant": significant(c, self.threshold)}
                 for c in self.suggestions],
+            "calibration": self.calibration.as_json() if self.calibration else None,
         }
 
 
@@ -240,16 +249,51 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
         cand.effect_size = effect_size(ctx.joint_pairs if cand.joint else ctx.reference_pairs,
                                        cand.pairs)
         cand.implausible = implausible(cand, spec, ctx.base_start, ctx.band)
+    passing = [c for c in cands if significant(c)]
+    calibration = _calibrate(ctx, passing) if passing else None
+    threshold = calibration.threshold if calibration else SIGNIFICANT_DBIC
     # an implausible effect is never ranked first, whatever its BIC
     ranked = sorted(cands, key=lambda c: (c.implausible is not None, c.delta_bic))
-    for i, why in ambiguity(ranked, significant, ctx.band).items():
+    for i, why in ambiguity(ranked, lambda c: significant(c, threshold), ctx.band).items():
         ranked[i].ambiguous = why
     new_fits = [replace(f, effects=(*base_fit.effects, config_entry(c)))
                 for c in ranked for f in c.fits]
     if refits:                      # the better baseline is kept too, as the first block
         new_fits = baseline + new_fits
     return Diagnosis(base_fit.objective, float(sum(f.value for f in baseline)), failures,
-                     stiffness_trends, _identifiability(baseline), ranked, new_fits, refits)
+                     stiffness_trends, _identifiability(baseline), ranked, new_fits, refits,
+                     calibration)
+
+
+def _calibrate(ctx: _Context, passing: list[Candidate]) -> Calibration:
+    """The significance threshold from a parametric bootstrap of the baseline
+    (:mod:`.calibrate`): each replicate drawn from the chi-square baseline (the joint one
+    for joint candidates), the baseline and ``passing`` refitted from where they stood."""
+    window, overlap = ctx.cfg.estimate.window, ctx.cfg.estimate.overlap
+    null = []
+    for r in range(REPLICATES):
+        rng = np.random.default_rng(np.random.SeedSequence(ctx.seed, spawn_key=(7, r)))
+        best = math.inf
+        for joint in (False, True):
+            group = [c for c in passing if c.joint == joint]
+            if not group:
+                continue
+            ref_pairs = ctx.joint_pairs if joint else ctx.reference_pairs
+            per = "joint" if joint else ctx.per
+            rep = replicate(ctx.spectra, ref_pairs, rng, window, overlap)
+            base = _score(refit(ctx.cfg, rep, ctx.model, {f.unit: f.values for _, f in ref_pairs},
+                                per=per, seed=ctx.seed, chi2=True))
+            for c in group:
+                model_c = build(apply_effects(ctx.spec, [c.effect]))
+                s = _score(refit(ctx.cfg, rep, model_c, {f.unit: f.values for _, f in c.pairs},
+                                 per=per, seed=ctx.seed, chi2=True))
+                best = min(best, s.bic - base.bic)
+        null.append(float(best))
+        threshold, se = threshold_from(null, SIGNIFICANT_DBIC)
+        if len(null) >= MIN_REPLICATES and settled(threshold, se,
+                                                   [c.delta_bic for c in passing]):
+            break
+    return Calibration(len(null), threshold, null, len(passing))
 
 
 def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
