@@ -205,7 +205,8 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     stiffness_trends = trends(baseline, cfg.sessions) if per in ("session", "mean") else {}
     kinds = {q.name: q.kind for q in cfg.estimate.quantities}
     outputs = {m.quantity: m.output for m in units[0][1].measured}
-    cands = candidates(spec, failures, kinds, outputs, stiffness_trends)
+    channels = {m.quantity: m.channels for m in units[0][1].measured}
+    cands = candidates(spec, failures, kinds, outputs, stiffness_trends, channels)
     # stage 1: every candidate from its first guess; stage 2: explore the best few
     for i, cand in enumerate(cands):
         if progress:

@@ -124,14 +124,53 @@ def trends(baseline: list[FitRecord], sessions) -> dict[str, float]:
 
 
 def candidates(spec, failures: list[Failure], quantity_kinds: dict[str, str],
-               output_of: dict[str, str], stiffness_trends: dict[str, float]) -> list[Candidate]:
-    """Effects worth trying, with first guesses from the failures (deduplicated)."""
+               output_of: dict[str, str], stiffness_trends: dict[str, float],
+               channels: dict | None = None) -> list[Candidate]:
+    """Effects worth trying, with first guesses from the failures (deduplicated).
+
+    ``channels`` ({quantity: seatfit.fit.problem.Channels} of the fitted quantities)
+    adds a delay at each log channel of a failing quantity, besides the delay of its
+    model output. Delays that make the same model are tried once: each acts on the
+    fitted quantities as a set of (quantity, sign, plate mass) in
+    ``(H + m_p) exp(-s j w tau) - m_p``, the same set up to the sign of tau (its bounds
+    are symmetric) is the same model, and the first kept wins (the output's delay, then
+    the output channel's, then the input's). With no plate mass, the output channel of
+    a quantity no other fitted quantity shares is its output delay.
+    """
     moving = [b for b, body in spec.bodies.items() if body.moves_with is None]
     out: dict[tuple, Candidate] = {}
+    channels = {q: c for q, c in (channels or {}).items() if q in output_of and c is not None}
+    delay_models: set = set()
 
     def add(effect: dict, joint: bool = False):
         key = (effect["effect"], effect.get("at"))
         out.setdefault(key, Candidate(effect, joint))
+
+    def same_model(acts: set) -> bool:
+        """Whether a delay acting as ``acts`` is one already kept (else keep it)."""
+        key = min(tuple(sorted(acts)), tuple(sorted((q, -s, m) for q, s, m in acts)))
+        if not acts or key in delay_models:
+            return True
+        delay_models.add(key)
+        return False
+
+    def add_delays(q: str, tau: float):
+        """The delay of quantity q's model output, then of each of its channels."""
+        tau = float(np.clip(tau, -0.049, 0.049))
+        o = output_of[q]
+        same_model({(p, 1, 0.0) for p, op in output_of.items() if op == o})
+        add({"effect": "delay", "at": o, "tau_s": tau})
+        if q not in channels:
+            return
+        for c, sign in ((channels[q].output, 1), (channels[q].input, -1)):
+            acts = set()
+            for p, ch in channels.items():
+                s_ = (c == ch.output) - (c == ch.input)
+                if s_:
+                    acts.add((p, s_, ch.plate_mass_kg if ch.kind == "apparent_mass" else 0.0))
+            # (a channel named as a model output would be that output's delay)
+            if c not in spec.outputs and not same_model(acts):
+                add({"effect": "delay", "at": c, "tau_s": sign * tau})
 
     for f in sorted(failures, key=lambda f: -f.max_sigma):
         am = quantity_kinds.get(f.quantity) == "apparent_mass"
@@ -146,8 +185,7 @@ def candidates(spec, failures: list[Failure], quantity_kinds: dict[str, str],
             for at in moving:
                 add({"effect": "link", "at": at, "k": k, "c": k / 20})
         elif f.kind == "phase_drift":
-            add({"effect": "delay", "at": output_of[f.quantity],
-                 "tau_s": float(np.clip(f.detail["tau_s"], -0.049, 0.049))})
+            add_delays(f.quantity, f.detail["tau_s"])
         elif f.kind == "offset" and am:
             add({"effect": "rigid_mass", "at": "base",
                  "mass_kg": float(np.clip(f.detail["delta"].real, -59, 59))})
@@ -157,8 +195,7 @@ def candidates(spec, failures: list[Failure], quantity_kinds: dict[str, str],
         if f.quantity not in worst or f.max_sigma > worst[f.quantity].max_sigma:
             worst[f.quantity] = f
     for q, f in worst.items():
-        add({"effect": "delay", "at": output_of[q],
-             "tau_s": float(np.clip(f.detail["tau_s"], -0.049, 0.049))})
+        add_delays(q, f.detail["tau_s"])
         if quantity_kinds.get(q) == "apparent_mass":
             add({"effect": "rigid_mass", "at": "base",
                  "mass_kg": float(np.clip(f.detail["offset"].real, -59, 59))})
@@ -215,7 +252,7 @@ def config_entry(candidate: Candidate) -> dict:
         e.update(mass_kg=p["m_rigid"])
     elif e["effect"] == "softening" and p:
         e.update(kn=p[f"kn_{at}"])
-    elif e["effect"] == "delay" and p:
+    elif e["effect"] == "delay" and p:           # at an output or a log channel: tau_<at>
         e.update(tau_s=p[f"tau_{at}"])
     elif e["effect"] == "hysteretic_damping" and p:
         e.update(eta=p[f"eta_{at}"])

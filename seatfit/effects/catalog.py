@@ -16,8 +16,8 @@ link                   a spring-damper from a body to fixed ground or the base: 
 rigid_mass             mass moving rigidly with the base: uncorrected plate or frame mass
 softening              the element's stiffness falls with vibration magnitude, k0 and kn
                        shared by all sessions (soft-tissue nonlinearity)
-delay                  a pure time delay between a quantity's channels: DAQ skew, wireless
-                       IMU clocks
+delay                  a pure time delay on a log channel (through every quantity formed
+                       from it) or a model output: DAQ skew, wireless IMU clocks
 hysteretic_damping     frequency-independent (structural) damping on an element: foam and
                        tissue loss (complex stiffness k (1 + j eta))
 gravity                gravity's geometric stiffness in a planar model: the inverted-
@@ -28,6 +28,7 @@ gravity                gravity's geometric stiffness in a planar model: the inve
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from typing import Callable
 
@@ -35,6 +36,7 @@ from ..errors import ModelError
 from ..models.spec import ModelSpec, spec_from_dict
 
 G0 = 9.80665
+_PLAIN_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
 @dataclass(frozen=True)
@@ -179,18 +181,44 @@ def gravity(spec: ModelSpec, at: str = "model", g: float = G0) -> ModelSpec:
 
 
 def delay(spec: ModelSpec, at: str, tau_s: float = 0.0) -> ModelSpec:
-    """A pure time delay on output ``at``: H exp(-j 2 pi f tau)."""
-    if at not in spec.outputs:
-        raise ModelError(f"effect delay: at={at!r} is not an output of {spec.name}; "
-                         f"outputs: {', '.join(spec.outputs)}")
+    """A pure time delay ``tau_<at>`` (bounds +-50 ms) on a model output or a log channel.
+
+    ``at`` an output of the model: that output becomes ``H exp(-j w tau)``, wherever it is
+    compared with a measurement (``outputs.<at>.delay``).
+
+    ``at`` any other name: a log channel (force, acceleration, an IMU channel) whose
+    samples are skewed. Convention: ``tau > 0`` means the channel lags the true signal,
+    ``channel(t) = true(t - tau)``, i.e. ``X_channel = X_true exp(-j w tau)``. The skew is
+    propagated through the formula of every fitted quantity formed from that channel, in
+    every session (one parameter), by the fit problem (``channel_delays`` of the spec;
+    :class:`seatfit.fit.problem.Channels`), with ``H`` the model output and ``m_p`` the
+    quantity's plate mass:
+
+    * apparent mass, force channel: ``(F e^-jwt - m_p a) / a = (H + m_p) e^(-j w tau) - m_p``
+      (the skewed force carries the plate's inertia too);
+    * apparent mass, acceleration channel: ``(H + m_p) e^(+j w tau) - m_p`` (the
+      acceleration is both the denominator and the plate correction's input);
+    * transmissibility, output channel ``T e^(-j w tau)``; input channel ``T e^(+j w tau)``.
+
+    Skews on both channels of a quantity add: ``e^(-j w (tau_out - tau_in))``. A name
+    that is neither an output nor a channel of the fitted quantities is an error when
+    the fit is planned (:class:`seatfit.fit.problem.FitProblem`), naming both.
+    """
     name = f"tau_{at}"
+    parameters = {name: _param(tau_s, -0.05, 0.05, "s", f"delay of {at}")}
+    if at not in spec.outputs:
+        if not isinstance(at, str) or not _PLAIN_NAME.match(at):
+            raise ModelError(f"effect delay: at={at!r} is not an output of {spec.name} "
+                             f"(outputs: {', '.join(spec.outputs)}) nor a channel name "
+                             "(letters, digits, _)")
+        return spec.extend(channel_delays={at: name}, parameters={
+            name: {**parameters[name], "description": f"skew of channel {at}"}})
     output = spec.outputs[at]
     fields = {k: getattr(output, k) for k in ("kind", "body", "point", "across", "interface",
                                               "elements", "direction", "reference")
               if getattr(output, k) is not None}
     fields = {k: list(v) if isinstance(v, tuple) else v for k, v in fields.items()}
-    return spec.extend(outputs={at: {**fields, "delay": name}},
-                       parameters={name: _param(tau_s, -0.05, 0.05, "s", f"delay of {at}")})
+    return spec.extend(outputs={at: {**fields, "delay": name}}, parameters=parameters)
 
 
 EFFECTS = {e.name: e for e in (
@@ -203,7 +231,7 @@ EFFECTS = {e.name: e for e in (
     Effect("softening", "stiffness falling with vibration magnitude: soft-tissue "
            "nonlinearity", "elements", softening),
     Effect("delay", "a time delay between the channels: DAQ skew or a wireless IMU clock",
-           "outputs", delay),
+           "outputs or log channels", delay),
     Effect("hysteretic_damping", "frequency-independent (structural) damping: foam and "
            "tissue loss", "elements", hysteretic_damping),
     Effect("gravity", "gravity's geometric stiffness: the inverted-pendulum effect of the "

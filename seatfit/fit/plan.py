@@ -8,7 +8,7 @@ from __future__ import annotations
 from ..config import StudyConfig, TargetSpec
 from ..errors import ConfigError
 from ..spectral.frf import FRF
-from .problem import FitProblem, parameter_set, resolve_output
+from .problem import Channels, FitProblem, parameter_set, resolve_output
 from .runner import fit_units
 
 
@@ -39,6 +39,13 @@ def targets(cfg: StudyConfig, model, chosen=None) -> list[tuple[str, str]]:
                                         t.output)) for t in chosen]
 
 
+def channels(cfg: StudyConfig) -> dict[str, Channels]:
+    """How each vibration quantity of the config is formed from log channels (its
+    input/acceleration and output/force channels and its plate mass), for channel delays."""
+    return {q.name: Channels(q.kind, q.input, q.output, float(q.plate_mass_kg))
+            for q in cfg.estimate.quantities if q.kind != "impact"}
+
+
 def plan(cfg: StudyConfig, spectra: dict[str, dict[str, FRF]], model, *,
          per: str | None = None, sessions=None, starts: dict[str, dict] | None = None,
          objective: str | None = None, weights: str | None = None, chosen=None
@@ -51,7 +58,7 @@ def plan(cfg: StudyConfig, spectra: dict[str, dict[str, FRF]], model, *,
     target set (default: the first).
     """
     units = fit_units(per or cfg.fit.per, cfg.sessions if sessions is None else sessions,
-                      spectra, targets(cfg, model, chosen))
+                      spectra, targets(cfg, model, chosen), channels(cfg))
     out = []
     for unit, measured in units:
         start = {**cfg.model.initial, **(starts or {}).get("*", {}),

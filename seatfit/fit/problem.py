@@ -26,13 +26,45 @@ from .parameters import Parameter, ParameterSet, choice_error
 
 
 @dataclass(frozen=True)
+class Channels:
+    """How a measured quantity is formed from log channels (the config's quantity).
+
+    ``input`` is the acceleration in the denominator, ``output`` the force (apparent
+    mass, plate-corrected: ``(F - m_p a) / a``) or the response acceleration
+    (transmissibility). A model's ``channel_delays`` act on a quantity through these
+    (:meth:`skewed`).
+    """
+
+    kind: str                       # apparent_mass | transmissibility
+    input: str
+    output: str
+    plate_mass_kg: float = 0.0
+
+    def skewed(self, H: np.ndarray, freq_hz: np.ndarray, tau_in, tau_out) -> np.ndarray:
+        """The quantity formed from channels that lag the true signals by ``tau_in`` and
+        ``tau_out`` (s; channel(t) = true(t - tau), so X_channel = X exp(-j w tau)):
+
+            (H + m_p) exp(-j w (tau_out - tau_in)) - m_p
+
+        with ``m_p`` the plate mass of an apparent mass (0 for a transmissibility).
+        ``H`` is (n_sets, n_freq), the taus scalars or (n_sets,)."""
+        m = self.plate_mass_kg if self.kind == "apparent_mass" else 0.0
+        tau = np.reshape(np.asarray(tau_out, float) - np.asarray(tau_in, float), (-1, 1))
+        return (H + m) * np.exp(-2j * np.pi * freq_hz[None, :] * tau) - m
+
+
+@dataclass(frozen=True)
 class Measured:
-    """One fitted target: a session's quantity and the model output it is compared with."""
+    """One fitted target: a session's quantity and the model output it is compared with.
+
+    ``channels``: how the quantity is formed from log channels (needed only by a model
+    with channel delays)."""
 
     session: str
     quantity: str
     output: str
     frf: FRF            # the measurement, already cut to the fit band
+    channels: Channels | None = None
 
     @property
     def label(self) -> str:
@@ -120,6 +152,31 @@ def _evaluation_groups(measured: Sequence[Measured], softening: bool
     return out
 
 
+def _skews(model, measured: Sequence[Measured]) -> dict[int, tuple[int | None, int | None]]:
+    """{target: (column of its input channel's delay, of its output channel's)} for the
+    targets a model's ``channel_delays`` act on; a delay on a channel that no fitted
+    quantity uses is a FitError naming the outputs and the channels."""
+    delays = dict(getattr(model.spec, "channel_delays", None) or {})
+    if not delays:
+        return {}
+    used = list(dict.fromkeys(c for m in measured if m.channels is not None
+                              for c in (m.channels.input, m.channels.output)))
+    for channel in delays:
+        if channel not in used:
+            raise FitError(
+                f"effect delay: at={channel!r} is neither an output of model {model.name} "
+                f"(outputs: {', '.join(model.output_names)}) nor a channel of the fitted "
+                f"quantities (channels: {', '.join(used) or 'none known'})")
+    column = {c: model.param_names.index(p) for c, p in delays.items()}
+    out = {}
+    for i, m in enumerate(measured):
+        if m.channels is not None:
+            cols = (column.get(m.channels.input), column.get(m.channels.output))
+            if cols != (None, None):
+                out[i] = cols
+    return out
+
+
 class FitProblem:
     """Measured targets + a LinearModel + an objective (see module docstring).
 
@@ -169,6 +226,7 @@ class FitProblem:
         # the model is evaluated once on the union of the targets' grids
         self._groups = _evaluation_groups(self.measured, bool(self.softening))
         self._columns = [model.param_names.index(n) for n in parameters]
+        self._skews = _skews(model, self.measured)
         self.n_eval = 0
 
     @functools.cached_property
@@ -233,6 +291,11 @@ class FitProblem:
             for i, take in members:
                 H = frf[self.measured[i].output]
                 out[i] = H if take is None else H[:, take]
+        for i, (col_in, col_out) in self._skews.items():
+            m = self.measured[i]
+            out[i] = m.channels.skewed(out[i], m.frf.freq_hz,
+                                       0.0 if col_in is None else P[:, col_in],
+                                       0.0 if col_out is None else P[:, col_out])
         return out
 
     def objective(self, X: np.ndarray) -> np.ndarray:

@@ -114,7 +114,8 @@ def mean_frf(frfs: list[FRF], where: str) -> FRF:
     return FRF(freq, H, frfs[0].units, coh, err, n_avg, psd, frfs[0].independent_fraction)
 
 
-def fit_units(per: str, sessions, spectra: dict[str, dict[str, FRF]], targets) -> list[tuple[str, list]]:
+def fit_units(per: str, sessions, spectra: dict[str, dict[str, FRF]], targets,
+              channels: dict | None = None) -> list[tuple[str, list]]:
     """Group the measurements into fit units.
 
     Parameters
@@ -124,13 +125,15 @@ def fit_units(per: str, sessions, spectra: dict[str, dict[str, FRF]], targets) -
     sessions : the config's SessionSpecs (id, magnitude).
     spectra : {session: {quantity: FRF}} from the store.
     targets : [(quantity, output)] with the model output already resolved.
+    channels : {quantity: Channels}, how each quantity is formed from log channels
+        (for channel delays; optional).
 
     Returns
     -------
     [(unit id, [Measured, ...])]
     """
     def measured(sid, frfs):
-        return [Measured(sid, q, out, frfs[q]) for q, out in targets]
+        return [Measured(sid, q, out, frfs[q], (channels or {}).get(q)) for q, out in targets]
 
     for s in sessions:
         missing = [q for q, _ in targets if q not in spectra.get(s.id, {})]

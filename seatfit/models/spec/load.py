@@ -28,7 +28,7 @@ def _merge(parent: dict, child: dict, where: str) -> dict:
         raise ModelError(f"{where}: remove: expected a mapping with 'elements' and/or "
                          f"'coordinates' lists")
     for key, value in child.items():
-        if key in ("bodies", "points", "outputs", "parameters"):
+        if key in ("bodies", "points", "outputs", "parameters", "channel_delays"):
             merged = dict(out.get(key) or {})
             if not isinstance(value, dict):
                 raise ModelError(f"{where}: {key}: expected a mapping")

@@ -43,6 +43,7 @@ def spec_from_dict(data: Mapping, where: str = "<model>") -> ModelSpec:
     keys = _check_elements(elements, bodies, points, rigid, planar, refs)
     for o in outputs.values():
         _check_output(o, planar, bodies, points, elements, keys, refs)
+    channel_delays = _channel_delays(data.get("channel_delays"), refs)
     for n in parameters:
         if n not in refs.used:
             problems.add(f"parameters.{n}", "unused parameter (nothing refers to it)")
@@ -58,7 +59,29 @@ def spec_from_dict(data: Mapping, where: str = "<model>") -> ModelSpec:
         excitation=excitation, gravity=gravity, coordinates=tuple(coordinates),
         bodies=MappingProxyType(bodies), points=MappingProxyType(points),
         elements=tuple(elements), outputs=MappingProxyType(outputs),
-        parameters=MappingProxyType(parameters), where=where)
+        parameters=MappingProxyType(parameters), where=where,
+        channel_delays=MappingProxyType(channel_delays))
+
+
+def _channel_delays(raw, refs: "_References") -> dict[str, str]:
+    """``channel_delays: {channel: parameter}``: the channel names are the study's (the
+    spec cannot check them); each value must be a parameter of the model."""
+    out = {}
+    if raw is None:
+        return out
+    if not isinstance(raw, Mapping):
+        refs.problems.add("channel_delays", "expected a mapping channel -> parameter")
+        return out
+    for channel, param in raw.items():
+        key = f"channel_delays.{channel}"
+        if not isinstance(channel, str) or not _NAME_RE.match(channel):
+            refs.problems.add(key, "a channel name must be a plain name (letters, digits, _)")
+        elif not isinstance(param, str):
+            refs.problems.add(key, f"expected a parameter name, got {param!r}")
+        else:
+            refs.param(param, key)
+            out[channel] = param
+    return out
 
 
 def _check_top(data, problems) -> tuple[str, list]:

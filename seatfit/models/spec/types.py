@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Any, Mapping
 
 import yaml
@@ -19,7 +20,7 @@ OUTPUT_KINDS = ("transmissibility", "apparent_mass", "deflection")
 
 _TOP_KEYS = ("name", "aliases", "description", "source", "extends", "direction", "plane",
              "excitation", "gravity", "coordinates", "bodies", "points", "elements",
-             "outputs", "parameters", "remove")
+             "outputs", "parameters", "channel_delays", "remove")
 _NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _RESERVED = frozenset(SUPPORTS) | FUNCTIONS | CONSTANTS
 
@@ -129,6 +130,10 @@ class ModelSpec:
     outputs: Mapping[str, Output]
     parameters: Mapping[str, Parameter]
     where: str = ""
+    # time skews of measured channels: channel name -> parameter (s). The model does not
+    # use them and knows no channels; the fit problem applies each to the quantities
+    # formed from that channel (seatfit.fit.problem.Channels)
+    channel_delays: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
 
     @property
     def planar(self) -> bool:
@@ -176,6 +181,8 @@ class ModelSpec:
                              for p in self.points.values()}
         out["elements"] = [_element_dict(e) for e in self.elements]
         out["outputs"] = {o.name: _output_dict(o) for o in self.outputs.values()}
+        if self.channel_delays:
+            out["channel_delays"] = dict(self.channel_delays)
         out["parameters"] = {
             p.name: {"value": p.value, "bounds": list(p.bounds), "units": p.units,
                      **({} if p.vary else {"vary": False}),
@@ -192,7 +199,7 @@ class ModelSpec:
             return text.removesuffix("\n...\n").strip()     # scalars end the document
         lines = []
         for key, value in self.to_dict().items():
-            if key in ("bodies", "points", "outputs", "parameters"):
+            if key in ("bodies", "points", "outputs", "parameters", "channel_delays"):
                 lines.append(f"{key}:")
                 lines.extend(f"  {flow(name)}: {flow(entry)}" for name, entry in value.items())
             elif key == "elements":
@@ -207,16 +214,16 @@ class ModelSpec:
 
     # ---- transforming (each returns a new validated spec) ------------------------
     def extend(self, *, name: str | None = None, coordinates=None, bodies=None, points=None,
-               elements=None, outputs=None, parameters=None, description: str | None = None
-               ) -> "ModelSpec":
-        """Add (or replace, by key) coordinates, bodies, points, elements, outputs and
-        parameters, with the same merge rules as ``extends:`` in YAML. Add parameters
-        together with what uses them: the result is validated as a whole."""
+               elements=None, outputs=None, parameters=None, channel_delays=None,
+               description: str | None = None) -> "ModelSpec":
+        """Add (or replace, by key) coordinates, bodies, points, elements, outputs,
+        parameters and channel delays, with the same merge rules as ``extends:`` in YAML.
+        Add parameters together with what uses them: the result is validated as a whole."""
         child: dict[str, Any] = {}
         if coordinates:
             child["coordinates"] = coordinates
         for key, value in (("bodies", bodies), ("points", points), ("outputs", outputs),
-                           ("parameters", parameters)):
+                           ("parameters", parameters), ("channel_delays", channel_delays)):
             if value:
                 child[key] = value
         if elements:
