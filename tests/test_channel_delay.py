@@ -149,10 +149,27 @@ def test_an_unknown_at_names_the_outputs_and_the_channels(study):
 
 
 def test_plan_takes_the_channels_and_plate_mass_from_the_config(study):
+    """... and one tau_<channel> acts on every quantity and session that uses it."""
     path, config = study
-    cfg = load_config(path)
+    config["sessions"] = [dict(config["sessions"][0], id=s) for s in ("s1", "s2")]
+    config["model"] = {"name": MODEL, "effects": [{"effect": "delay", "at": "seat_acc",
+                                                   "tau_s": TAU}]}
+    config["fit"] = {"targets": ["am", {"quantity": "torso", "output": "H2b"}],
+                     "per": "joint"}
+    cfg = load_config(write_config(path, config))
     assert channels(cfg)["am"] == Channels("apparent_mass", "seat_acc", "seat_force", 32.2)
     assert channels(cfg)["torso"] == Channels("transmissibility", "seat_acc", "torso_acc")
+    base = undelayed(("apparent_mass", "H2b"))
+    spectra = {s: {"am": frf(base["apparent_mass"]), "torso": frf(base["H2b"], "1")}
+               for s in ("s1", "s2")}
+    model = build(apply_effects(load_model(MODEL), cfg.model.effects))
+    ((unit, pb),) = plan(cfg, spectra, model)
+    assert unit == "joint" and pb.names.count("tau_seat_acc") == 1
+    lead = np.exp(2j * np.pi * FREQ * TAU)            # the denominator lags: e^(+j w tau)
+    want = {"am": (base["apparent_mass"] + 32.2) * lead - 32.2, "torso": base["H2b"] * lead}
+    for m, H in zip(pb.measured, pb.responses(pb.x0)):
+        assert np.allclose(H[0], want[m.quantity], rtol=1e-12), m.label
+    assert len(pb.measured) == 4
 
 
 # -- (2) recovery --------------------------------------------------------------------------
@@ -210,7 +227,7 @@ def test_a_force_channel_skew_is_recovered_by_the_delay_at_the_force_channel(stu
 
 
 def test_diagnose_names_the_delay_at_the_force_channel(study):
-    path, spectra = skewed_study(study)
+    path, spectra = skewed_study(study, magnitudes=(1.0,))
     cfg = load_config(path)
     with transaction(cfg.output, study=cfg.study, config_text=cfg.text) as f:
         root = f.create_group("spectra")
