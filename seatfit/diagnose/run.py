@@ -230,7 +230,9 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     kinds = {q.name: q.kind for q in cfg.estimate.quantities}
     outputs = {m.quantity: m.output for m in units[0][1].measured}
     n_magnitudes = len({s.magnitude for s in cfg.sessions if s.magnitude is not None})
-    cands = candidates(spec, failures, kinds, outputs, stiffness_trends, n_magnitudes)
+    channels = {m.quantity: m.channels for m in units[0][1].measured}
+    cands = candidates(spec, failures, kinds, outputs, stiffness_trends, channels,
+                       n_magnitudes)
     # stage 1: every candidate from its first guess; stage 2: explore the best few
     for i, cand in enumerate(cands):
         if progress:
