@@ -77,8 +77,11 @@ def test_the_batched_fit_matches_scipy_least_squares(diagnosed):
     rung = fit_candidate("MS", law, "start", "MS", cohort, None)
     for i, pid in enumerate(ids):
         who = people[pid]
-        ref = fit_law(law, corridors[pid], who.effective_mass_kg, participant_values(law, who))
+        # the diagnosis fits the contact-time offset and the impact speed as well
+        ref = fit_law(law, corridors[pid], who.effective_mass_kg, participant_values(law, who), nuisance=True)
         assert rung.values[i]["k"] == pytest.approx(ref.values["k"], rel=2e-3)
+        for name, tol in (("offset_s", 2e-6), ("speed_ms", 2e-4)):
+            assert rung.nuisance[i][name] == pytest.approx(ref.nuisance[name], abs=tol)
         assert rung.errors[i]["Err_RMSE"] <= ref.errors["Err_RMSE"] * (1 + 1e-3)
 
 

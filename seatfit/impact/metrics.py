@@ -12,7 +12,11 @@ start). Errors are percentages, signed (model − reference)/reference except wh
 
 The window is the reference's ``T_imp .. T_min`` (``Corridor.window``). The simulated
 curve is segmented with the same rule (:func:`~seatfit.impact.segment.segment_curve`)
-from its sample 0. (DESIGN.md lists these under ``fit/metrics.py``; they live here.)
+from its sample 0, over its whole length: a simulated curve is given as long as it takes
+to reach its own first minimum (:func:`seatfit.impact.fit.simulate_own_window`). When the
+curve given has not reached it (:func:`own_minimum_reached`), Err_imp is NaN: its own
+window is not known, and integrating to wherever the curve stops is not Err_imp.
+(DESIGN.md lists these under ``fit/metrics.py``; they live here.)
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ from seatfit.errors import FitError
 from seatfit.impact.segment import Corridor, segment_curve
 
 __all__ = ["METRICS", "err_max", "err_ttp", "err_imp", "err_corr", "err_rmse", "impact_errors",
+           "own_minimum_reached",
            "comparison_table", "format_comparison", "correlations", "top_correlations"]
 
 METRICS = ("Err_max", "Err_TTP", "Err_imp", "Err_corr", "Err_RMSE")
@@ -80,6 +85,17 @@ def err_rmse(ref, sim) -> np.ndarray | float:
     return 100.0 * np.sqrt(np.mean((s - r) ** 2, axis=-1)) / mean
 
 
+def own_minimum_reached(sim, fs: float, *, min_window_s: float = 0.01) -> bool:
+    """Whether a simulated curve (from contact, sample 0) holds its own first minimum after
+    its peak: the minimum the segmentation finds has its whole ±``min_window_s`` inside
+    the curve, or the force there is 0 (out of contact; a force is never below 0).
+    Otherwise the segmentation's "minimum" is only where the curve stops."""
+    s = np.asarray(sim, dtype=float)
+    seg = segment_curve(s, fs, i_imp=0, min_window_s=min_window_s, where="simulated curve")
+    w = max(int(round(min_window_s * fs)), 1)
+    return bool(seg.i_min + w <= s.size - 1 or seg.f_min <= 0.0)
+
+
 def impact_errors(reference: Corridor, sim, *, min_window_s: float = 0.01) -> dict[str, float]:
     """The five errors of one simulated curve against a participant's corridor.
 
@@ -88,7 +104,8 @@ def impact_errors(reference: Corridor, sim, *, min_window_s: float = 0.01) -> di
     reference : Corridor
     sim : array_like, shape (n_sim,)
         Simulated force (N) at the reference's sample times, ``n_sim >= reference.i_min + 1``;
-        samples past the window are used only for the simulated curve's own minimum.
+        samples past the window are used only for the simulated curve's own peak and
+        minimum. Err_imp is NaN if the curve ends before its own first minimum.
     """
     s = np.asarray(sim, dtype=float)
     ref = reference.reference
@@ -99,7 +116,8 @@ def impact_errors(reference: Corridor, sim, *, min_window_s: float = 0.01) -> di
     return {
         "Err_max": err_max(ref.f_max, seg.f_max),
         "Err_TTP": err_ttp(ref.ttp_s, seg.ttp_s),
-        "Err_imp": err_imp(ref.impulse_Ns, seg.impulse_Ns),
+        "Err_imp": (err_imp(ref.impulse_Ns, seg.impulse_Ns)
+                    if own_minimum_reached(s, reference.fs, min_window_s=min_window_s) else np.nan),
         "Err_corr": float(err_corr(reference.lo[w], reference.hi[w], s[w])),
         "Err_RMSE": float(err_rmse(reference.mean[w], s[w])),
     }
@@ -107,6 +125,9 @@ def impact_errors(reference: Corridor, sim, *, min_window_s: float = 0.01) -> di
 
 def comparison_table(errors: Mapping[str, Mapping[str, Mapping[str, float]]]) -> dict[str, dict[str, tuple[float, float, int]]]:
     """Mean ± SD (ddof = 1) of each error across participants, per model (as Table 5's data).
+
+    Over the participants where the error is defined (finite; Err_imp is NaN where a
+    curve has no first minimum): ``n`` counts them.
 
     Parameters
     ----------
@@ -121,6 +142,7 @@ def comparison_table(errors: Mapping[str, Mapping[str, Mapping[str, float]]]) ->
         row = {}
         for m in METRICS:
             v = np.array([e[m] for e in per.values() if m in e], dtype=float)
+            v = v[np.isfinite(v)]
             row[m] = (float(v.mean()) if v.size else np.nan,
                       float(v.std(ddof=1)) if v.size > 1 else np.nan, int(v.size))
         out[model] = row

@@ -16,13 +16,30 @@ A candidate whose structure was already tried is left out; one with the structur
 catalog law is that law (MS+damping is VG, HZ+damping is HC; the effects then chain on
 it: HC+two_phase).
 
+Nuisance: every law, the start's included, also fits each participant's contact-time
+offset and impact speed (:data:`seatfit.impact.fit.NUISANCE`, bounded by
+:func:`~seatfit.impact.fit.nuisance_bounds`: ±1 sample about the nominal half sample,
+±:data:`~seatfit.impact.fit.SPEED_REL_UNCERTAINTY` of ``sqrt(2 g h)``, or the panel's
+``speed_rel_uncertainty``). Where the contact falls within a sample and the drop height
+scatters, a law that cannot shift or scale its curve would otherwise buy that with any
+added parameter. They count in BIC (2 per participant); being the same for every law,
+they cancel in ΔBIC.
+
 Score: the fit's scaled residual has the 2-norm Err_RMSE (% of the mean force, see
 :func:`seatfit.impact.fit.rmse_scale`). Candidates are compared by BIC summed over the
 participants, ``Σ_i n_i ln(SSR_i/n_i) + p ln n_i`` (SSR in N² over the window of n_i
-samples, p the fitted parameters per participant), so a candidate with more parameters
-must buy its fall in error. The best candidate by BIC becomes the next rung if it lowers
-the mean Err_RMSE and its ΔBIC < :data:`SIGNIFICANT_DBIC`; the search stops when none
-does or no candidate is left.
+samples, p the fitted parameters per participant, nuisance included), so a candidate
+with more parameters must buy its fall in error. The best candidate by BIC becomes the
+next rung if it lowers the mean Err_RMSE and its ΔBIC < :data:`SIGNIFICANT_DBIC`; the
+search stops when none does or no candidate is left.
+
+Nested candidates: a candidate that contains the current law (an added effect; a switch
+does not) starts, among its starts, from the current fit itself: the current values
+(its exponent included) with the added parameter where it reproduces the current law
+exactly (damping 0, second-phase stiffness 0, the current exponent). Its fitted SSR is
+therefore never above the current law's, participant by participant; should the
+reported evaluation find it above, the current-equivalent point is kept
+(:func:`fit_candidate`).
 
 Fits: all participants × start values of a candidate at once, by the Levenberg–Marquardt
 iteration vectorised over them that the multistart fit uses
@@ -31,7 +48,8 @@ iteration, trial points with their Jacobian, in the unit box of the bounds);
 several starts for each new parameter (exponent, damping, second-phase depth and
 stiffness), each participant's best kept. Searched at :data:`SEARCH_SUBSTEPS` RK4 steps
 per sample; the errors reported are :func:`~seatfit.impact.metrics.impact_errors` of the
-curve simulated at the fitted values with the impact stage's default 4 substeps.
+curve simulated at the fitted values with the impact stage's default 4 substeps, on to
+each curve's own first minimum (:func:`~seatfit.impact.fit.simulate_own_window`).
 """
 
 from __future__ import annotations
@@ -48,7 +66,8 @@ from seatfit.errors import DataError, FitError, ModelError
 from seatfit.fit.metrics import SIGNIFICANT_DBIC
 from seatfit.fit.optimizers import batched_lm
 from seatfit.fit.optimizers.base import Scaler
-from seatfit.impact.fit import rmse_scale, simulate_reference
+from seatfit.impact.fit import (HORIZON_CAP_S, NUISANCE, SPEED_REL_UNCERTAINTY, nuisance_bounds, rmse_scale,
+                                simulate_own_window, simulate_reference)
 from seatfit.impact.metrics import METRICS, impact_errors
 from seatfit.impact.segment import Corridor
 from seatfit.jsonable import finite
@@ -63,6 +82,7 @@ FTOL = 1e-4                     # stop when an accepted step lowers SSR by less 
 PRUNE_AFTER, PRUNE_RATIO = 5, 1.5   # then drop starts whose SSR exceeds 1.5 x their participant's best
 DIFF_STEP = 1e-6                # forward-difference step in the unit box
 MAX_RUNGS = 6
+NESTED_RTOL = 1e-9              # a nested candidate's SSR may exceed its parent's by this (rounding)
 # start values of new parameters
 EXPONENTS = (1.25, 1.5, 2.0)            # hertz_exponent
 VISCOUS_B_NS_M = (300.0, 1500.0)        # viscous b
@@ -86,6 +106,7 @@ class ImpactPanel:
     ids: tuple[str, ...]
     refs: tuple[Corridor, ...]
     people: tuple[Participant, ...]
+    speed_rel_uncertainty: float = SPEED_REL_UNCERTAINTY     # of the impact speed, relative
 
     def __post_init__(self):
         rates = {r.fs for r in self.refs}
@@ -96,6 +117,10 @@ class ImpactPanel:
     @property
     def masses_kg(self) -> np.ndarray:
         return np.array([p.effective_mass_kg for p in self.people])
+
+    def nuisance(self) -> dict[str, tuple[float, float, float]]:
+        """{name: (nominal, lower, upper)} of the nuisance parameters."""
+        return nuisance_bounds(self.refs[0].fs, speed_rel=self.speed_rel_uncertainty)
 
 
 @dataclass
@@ -110,22 +135,32 @@ class Rung:
     errors: list[dict[str, float]]       # per participant, %
     peak_deflection_m: np.ndarray        # per participant, at the fitted values
     bic: float
+    nuisance: list[dict[str, float]] = field(default_factory=list)   # per participant: offset_s, speed_ms
+    ssr: np.ndarray = field(default_factory=lambda: np.zeros(0))     # per participant, N² over the window
+    notes: list[str] = field(default_factory=list)
 
     @property
     def n_params(self) -> int:
+        """The law's fitted parameters (the nuisance not counted)."""
         return len(self.law.varying)
 
+    def _finite(self, metric: str) -> np.ndarray:
+        v = np.array([e[metric] for e in self.errors], dtype=float)
+        return v[np.isfinite(v)]
+
     def mean(self, metric: str) -> float:
-        return float(np.mean([e[metric] for e in self.errors]))
+        """Mean across the participants where the error is defined (Err_imp may not be)."""
+        v = self._finite(metric)
+        return float(v.mean()) if v.size else math.nan
 
     def sd(self, metric: str) -> float:
-        v = [e[metric] for e in self.errors]
-        return float(np.std(v, ddof=1)) if len(v) > 1 else math.nan
+        v = self._finite(metric)
+        return float(np.std(v, ddof=1)) if v.size > 1 else math.nan
 
     def as_json(self, reference_bic: float | None = None) -> dict:
         key = "switch" if self.added.startswith("switch") else self.added.lstrip("+")
         out = {"law": self.spec, "added": self.added, "like": self.like, "n_params": self.n_params,
-               "reading": READINGS.get(key, ""),
+               "n_nuisance": len(NUISANCE), "reading": READINGS.get(key, ""), "notes": list(self.notes),
                "mean": {m: finite(self.mean(m)) for m in METRICS},
                "sd": {m: finite(self.sd(m)) for m in METRICS}, "bic": self.bic}
         if reference_bic is not None:
@@ -228,22 +263,27 @@ def fit_batch(law: ContactLaw, cohort: ImpactPanel, starts: Sequence[Sequence[Ma
     law : ContactLaw
     cohort : ImpactPanel
     starts : per participant, a list of full parameter dicts (SI) to start from; fixed
-        parameters (n of MS, R of VO) are taken from them.
+        parameters (n of MS, R of VO) are taken from them, and the nuisance
+        (``offset_s``, ``speed_ms``) where given (else nominal).
     substeps : RK4 steps per sample.
 
     Returns
     -------
-    Per participant, the values of the best start's fit (least Err_RMSE).
+    Per participant, the values of the best start's fit (least Err_RMSE), the fitted
+    nuisance ``offset_s`` and ``speed_ms`` included.
     """
     names = law.varying
     if not names:
         raise FitError(f"law {law.name}: no parameter varies; nothing to fit")
-    lower = np.array([law.parameters[n].bounds[0] for n in names])
-    upper = np.array([law.parameters[n].bounds[1] for n in names])
+    nb = cohort.nuisance()
+    cols = names + NUISANCE
+    p = len(names)
+    lower = np.array([law.parameters[n].bounds[0] for n in names] + [nb[k][1] for k in NUISANCE])
+    upper = np.array([law.parameters[n].bounds[1] for n in names] + [nb[k][2] for k in NUISANCE])
     owner = np.array([i for i, ss in enumerate(starts) for _ in ss])
-    rows = [dict(s) for ss in starts for s in ss]
+    rows = [{**{k: nb[k][0] for k in NUISANCE}, **s} for ss in starts for s in ss]
     fixed = {n: np.array([r[n] for r in rows], dtype=float) for n in law.parameters if n not in names}
-    X0 = np.clip(np.array([[r[n] for n in names] for r in rows], dtype=float), lower, upper)
+    X0 = np.clip(np.array([[r[n] for n in cols] for r in rows], dtype=float), lower, upper)
     width = max(ref.window.stop for ref in cohort.refs)
     REF = np.zeros((len(cohort.refs), width))
     MASK = np.zeros_like(REF)
@@ -259,7 +299,8 @@ def fit_batch(law: ContactLaw, cohort: ImpactPanel, starts: Sequence[Sequence[Ma
         own = owner[units]
         vals = {n: v[units] for n, v in fixed.items()}
         vals.update({n: X[:, j] for j, n in enumerate(names)})
-        f = simulate_reference(law, cohort.refs[0], masses[own], vals, substeps=substeps, n_samples=width)
+        f = simulate_reference(law, cohort.refs[0], masses[own], vals, substeps=substeps, n_samples=width,
+                               offset_s=X[:, p], speed_ms=X[:, p + 1])
         return (f - REF[own]) * MASK[own]
 
     st = batched_lm.solve(resid, sc.to_u(X0), max_iter=MAXITER, ftol=FTOL, xtol=1e-12,
@@ -270,44 +311,92 @@ def fit_batch(law: ContactLaw, cohort: ImpactPanel, starts: Sequence[Sequence[Ma
     for i in range(len(cohort.refs)):
         units = np.flatnonzero(owner == i)
         best = units[int(np.argmin(cost[units]))]
-        out.append({**rows[best], **{n: float(X[best, j]) for j, n in enumerate(names)}})
+        out.append({**rows[best], **{n: float(X[best, j]) for j, n in enumerate(cols)}})
     return out
 
 
 def _evaluate(spec: str, law: ContactLaw, added: str, like: str, cohort: ImpactPanel,
               values: list[dict[str, float]]) -> Rung:
-    """The five errors and BIC of ``law`` at per-participant values (4 substeps)."""
+    """The five errors and BIC of ``law`` at per-participant values and nuisance (4
+    substeps; each curve simulated on to its own first minimum)."""
     n_max = max(len(ref.mean) for ref in cohort.refs)
+    nb = cohort.nuisance()
     vals = {n: np.array([v[n] for v in values]) for n in law.parameters}
-    sim = simulate_reference(law, cohort.refs[0], cohort.masses_kg, vals, n_samples=n_max, full=True)
-    errors, bic = [], 0.0
+    nz = {k: np.array([v.get(k, nb[k][0]) for v in values]) for k in NUISANCE}
+    sim, reached = simulate_own_window(law, cohort.refs[0], cohort.masses_kg, vals, n_samples=n_max, **nz)
+    errors, ssrs, bic = [], [], 0.0
+    p = len(law.varying) + len(NUISANCE)
     for i, ref in enumerate(cohort.refs):
-        e = impact_errors(ref, sim.force[i, :len(ref.mean)])
-        errors.append(e)
-        n = ref.window.stop
-        ssr = n * (e["Err_RMSE"] * float(np.mean(ref.mean[ref.window])) / 100.0) ** 2
-        bic += n * math.log(max(ssr, 1e-300) / n) + len(law.varying) * math.log(n)
-    return Rung(spec, law, added, like, [dict(v) for v in values], errors,
-                sim.delta.max(axis=1), float(bic))
+        errors.append(impact_errors(ref, sim.force[i]))
+        w = ref.window
+        n = w.stop
+        ssr = float(np.sum((sim.force[i, w] - ref.mean[w]) ** 2))
+        ssrs.append(ssr)
+        bic += n * math.log(max(ssr, 1e-300) / n) + p * math.log(n)
+    notes = []
+    if not reached.all():
+        who = ", ".join(cohort.ids[i] for i in np.flatnonzero(~reached))
+        notes.append(f"Err_imp undefined for {who}: the simulated force has no first minimum after "
+                     f"its peak within {HORIZON_CAP_S:g} s of contact; the mean is over the others")
+    law_values = [{n: v[n] for n in v if n not in NUISANCE} for v in values]
+    return Rung(spec, law, added, like, law_values, errors, sim.delta.max(axis=1), float(bic),
+                [{k: float(nz[k][i]) for k in NUISANCE} for i in range(len(values))],
+                np.array(ssrs), notes)
 
 
 # -- start values ------------------------------------------------------------------------
+def _equivalent(law: ContactLaw, current: Rung, i: int, table2: Mapping[str, float]) -> dict[str, float] | None:
+    """The point of ``law`` that reproduces the current fit of participant ``i`` exactly
+    (values and nuisance), or None if ``law`` does not contain the current law (a switch
+    of exponent or damping, a fixed parameter of another value, a value out of bounds).
+
+    Parameters the current law has keep their values (a fixed exponent becomes the
+    varying one's value); an added damping is 0; an added second phase has stiffness 0
+    (its depth then does not matter: a fraction of the current peak deflection).
+    """
+    cur_law, cur = current.law, current.values[i]
+    if (law.elastic != cur_law.elastic or (cur_law.two_phase and not law.two_phase)
+            or cur_law.damping not in ("none", law.damping)):
+        return None
+    out = {}
+    for name, p in law.parameters.items():
+        if name in cur_law.parameters and (name not in ("a", "b") or cur_law.damping != "none"):
+            v = float(cur[name])
+        elif name in ("a", "b", "k2"):
+            v = 0.0
+        elif name == "d2":
+            v = float(np.clip(D2_FRACTIONS[0] * current.peak_deflection_m[i], *p.bounds))
+        else:
+            return None
+        if (not p.vary and v != table2[name]) or not p.bounds[0] <= v <= p.bounds[1]:
+            return None
+        out[name] = v
+    return {**out, **current.nuisance[i]}
+
+
 def _starts(law: ContactLaw, current: Rung | None, i: int, who: Participant) -> list[dict[str, float]]:
     """Start values of ``law`` for participant ``i``: Table 2's, the current fit's where a
-    parameter means the same, and a grid for every parameter new to the law."""
+    parameter means the same, and a grid for every parameter new to the law; first of
+    all, where ``law`` contains the current law, the point reproducing the current fit
+    (:func:`_equivalent`). Every start carries the current fit's nuisance."""
     table2 = participant_values(law, who)
     if current is None:
         return [table2]
     cur_law, cur = current.law, current.values[i]
+    nuisance = current.nuisance[i] if current.nuisance else {}
     # carried over: parameters both laws fit, in the same units (fixed ones are the law's own)
     same = {n for n in law.varying if n in cur_law.varying
             and law.parameters[n].units == cur_law.parameters[n].units}
     d_ref = float(current.peak_deflection_m[i])
     f_ref = float(cur_law.force(d_ref, 0.0, cur))            # static force at the peak deflection
     new_exponent = "n" in law.varying and "n" not in same
-    out = []
-    for n in (EXPONENTS if new_exponent else (None,)):
-        base = {**table2, **{k: cur[k] for k in same}}
+    exponents = (None,)
+    if new_exponent:        # the current law's own exponent first, then the grid
+        exponents = tuple(dict.fromkeys(([float(cur["n"])] if "n" in cur else []) + list(EXPONENTS)))
+    eq = _equivalent(law, current, i, table2) if current.nuisance else None
+    out = [eq] if eq is not None else []
+    for n in exponents:
+        base = {**table2, **{k: cur[k] for k in same}, **nuisance}
         if n is not None:
             base["n"] = n
         exponent_kept = law.elastic == cur_law.elastic and base.get("n") == cur.get("n")
@@ -336,9 +425,31 @@ def _starts(law: ContactLaw, current: Rung | None, i: int, who: Participant) -> 
 
 def fit_candidate(spec: str, law: ContactLaw, added: str, like: str, cohort: ImpactPanel,
                   current: Rung | None) -> Rung:
-    """Fit one candidate to every participant (starts from ``current``) and evaluate it."""
+    """Fit one candidate to every participant (starts from ``current``) and evaluate it.
+
+    A candidate containing ``current`` (:func:`_equivalent`) ends with an SSR no higher
+    than ``current``'s for every participant: where the evaluation finds it higher (the
+    fit searches with fewer RK4 substeps than it reports), the current-equivalent point
+    is kept; should even that be higher, a FitError says so (it cannot be, up to
+    rounding, :data:`NESTED_RTOL`).
+    """
     starts = [_starts(law, current, i, who) for i, who in enumerate(cohort.people)]
-    return _evaluate(spec, law, added, like, cohort, fit_batch(law, cohort, starts))
+    rung = _evaluate(spec, law, added, like, cohort, fit_batch(law, cohort, starts))
+    if current is None or not current.nuisance:
+        return rung
+    eqs = [_equivalent(law, current, i, participant_values(law, who)) for i, who in enumerate(cohort.people)]
+    worse = [i for i, eq in enumerate(eqs) if eq is not None and rung.ssr[i] > current.ssr[i] * (1 + NESTED_RTOL)]
+    if not worse:
+        return rung
+    values = [eqs[i] if i in worse else {**rung.values[i], **rung.nuisance[i]} for i in range(len(eqs))]
+    rung = _evaluate(spec, law, added, like, cohort, values)
+    still = [cohort.ids[i] for i in worse if rung.ssr[i] > current.ssr[i] * (1 + NESTED_RTOL)]
+    if still:
+        raise FitError(f"{spec}: the point reproducing {current.spec} does not reproduce it for "
+                       f"{', '.join(still)} (SSR above the parent's); a law or effect is not nested as assumed")
+    rung.notes.append(f"kept the {current.spec}-equivalent point for {', '.join(cohort.ids[i] for i in worse)} "
+                      f"(the fit ended above it)")
+    return rung
 
 
 def _better(cand: Rung, current: Rung) -> bool:

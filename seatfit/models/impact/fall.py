@@ -30,7 +30,9 @@ class ImpactSimulation:
 
     ``force``, ``delta`` (m) and ``rate`` (m/s) have shape (n_sets, n_t); ``t_end_s``
     (n_sets,) is when δ returned to 0 (NaN if still in contact at the end) and
-    ``rebound_speed`` (m/s, upward) the speed then.
+    ``rebound_speed`` (m/s, upward) the speed then. ``t_s`` is (n_t,), or (n_sets, n_t)
+    when the sets start at different times; ``impact_speed`` a float, or (n_sets,) when
+    the sets' contact speeds differ.
     """
 
     t_s: np.ndarray
@@ -39,7 +41,7 @@ class ImpactSimulation:
     rate: np.ndarray
     t_end_s: np.ndarray
     rebound_speed: np.ndarray
-    impact_speed: float
+    impact_speed: float | np.ndarray
 
 
 def _broadcast_values(law: ContactLaw, values: Mapping[str, Any] | None, n_sets: int | None):
@@ -77,32 +79,37 @@ def simulate(law: ContactLaw, mass_kg, *, fs: float, duration_s: float, values=N
         Output span after ``t0_s``, s.
     values : mapping, optional
         Parameter name -> value or array (n_sets,); defaults to the law's values.
-    t0_s : float
-        First output time after contact, ``0 <= t0_s < 1/fs``.
+    t0_s : float or ndarray (n_sets,)
+        First output time after contact, ``0 <= t0_s < 1/fs`` (one per set, or one for all).
     substeps : int
         RK4 steps per output sample.
     drop_height_m, g : float
         Fall height (m) and gravity (m/s²).
-    impact_speed_ms : float, optional
-        Contact speed instead of ``sqrt(2 g h)``.
+    impact_speed_ms : float or ndarray (n_sets,), optional
+        Contact speed instead of ``sqrt(2 g h)`` (one per set, or one for all).
     """
     if not (fs > 0 and duration_s > 0):
         raise ModelError(f"simulate: {fs=} and {duration_s=} must be > 0")
-    if not 0.0 <= t0_s < 1.0 / fs:
-        raise ModelError(f"simulate: {t0_s=} must lie in [0, 1/fs)")
+    t0 = np.atleast_1d(np.asarray(t0_s, dtype=float)).reshape(-1)
+    if not (np.all(t0 >= 0.0) and np.all(t0 < 1.0 / fs)):
+        raise ModelError(f"simulate: t0_s={t0_s} must lie in [0, 1/fs)")
     if int(substeps) < 1:
         raise ModelError(f"simulate: {substeps=} must be >= 1")
     m_arr = np.atleast_1d(np.asarray(mass_kg, dtype=float)).reshape(-1)
-    vals, n = _broadcast_values(law, values, m_arr.size if m_arr.size > 1 else None)
-    m = np.broadcast_to(m_arr, (n,)) if m_arr.size == 1 else m_arr
+    v_arr = np.atleast_1d(np.asarray(impact_speed(drop_height_m, g) if impact_speed_ms is None
+                                     else impact_speed_ms, dtype=float)).reshape(-1)
+    sizes = {a.size for a in (m_arr, t0, v_arr)} - {1}
+    if len(sizes) > 1:
+        raise ModelError(f"simulate: mass_kg, t0_s and impact_speed_ms have different lengths {sorted(sizes)}")
+    vals, n = _broadcast_values(law, values, sizes.pop() if sizes else None)
+    m, t0, v0 = (np.broadcast_to(a, (n,)) if a.size == 1 else a for a in (m_arr, t0, v_arr))
     if (m <= 0).any():
         raise ModelError("simulate: effective mass must be > 0")
-    v0 = impact_speed(drop_height_m, g) if impact_speed_ms is None else float(impact_speed_ms)
     n_out = int(math.floor(duration_s * fs + 1e-9)) + 1
     h = 1.0 / (fs * substeps)
 
     d = np.zeros(n)
-    v = np.full(n, v0)
+    v = np.array(v0, dtype=float)
     done = np.zeros(n, bool)
     t_end = np.full(n, np.nan)
     v_end = np.full(n, np.nan)
@@ -123,10 +130,11 @@ def simulate(law: ContactLaw, mass_kg, *, fs: float, duration_s: float, values=N
         k4d, k4v = vv + hh * k3v, acc(dd + hh * k3d, vv + hh * k3v)
         dn = dd + hh / 6.0 * (k1d + 2 * k2d + 2 * k3d + k4d)
         vn = vv + hh / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
-        ended = (dn <= 0.0) & ~done
+        ended = (dn <= 0.0) & ~done & (hh > 0)       # a step of length 0 stays at contact
         if ended.any():
             frac = dd[ended] / (dd[ended] - dn[ended])
-            t_end[ended] = t_now + frac * hh
+            t_end[ended] = (np.broadcast_to(t_now, dd.shape)[ended]
+                            + frac * np.broadcast_to(hh, dd.shape)[ended])
             v_end[ended] = -(vv[ended] + frac * (vn[ended] - vv[ended]))
             done[ended] = True
         if done.any():
@@ -134,12 +142,12 @@ def simulate(law: ContactLaw, mass_kg, *, fs: float, duration_s: float, values=N
             vn = np.where(done, 0.0, vn)
         return dn, vn
 
-    t = 0.0
-    if t0_s > 0:
-        hh = t0_s / substeps
+    t = np.zeros(n)
+    if (t0 > 0).any():
+        hh = t0 / substeps
         for _ in range(substeps):
             d, v = step(d, v, hh, t)
-            t += hh
+            t = t + hh
     for i in range(n_out):
         if i > 0:
             for _ in range(substeps):
@@ -147,5 +155,5 @@ def simulate(law: ContactLaw, mass_kg, *, fs: float, duration_s: float, values=N
                 t += h
         D[:, i], V[:, i] = d, v
         F[:, i] = np.where(done, 0.0, force(d, v))
-    t_out = t0_s + np.arange(n_out) / fs
-    return ImpactSimulation(t_out, F, D, V, t_end, v_end, v0)
+    t_out = (t0[:, None] if np.ptp(t0) > 0 else t0[0]) + np.arange(n_out) / fs
+    return ImpactSimulation(t_out, F, D, V, t_end, v_end, v0 if np.ptp(v0) > 0 else float(v0[0]))
