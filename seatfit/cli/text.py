@@ -258,6 +258,9 @@ def impact(out: dict, top: int, figures) -> str:
              format_comparison(comparison_rows)]
     if out["skipped"]:
         lines.append(f"skipped (effect does not apply): {', '.join(out['skipped'])}")
+    for law in dict.fromkeys(n["law"] for n in out.get("notes", ())):
+        notes = [n for n in out["notes"] if n["law"] == law]
+        lines.append(f"note: {law}, {', '.join(n['participant'] for n in notes)}: {notes[0]['note']}")
     if out["correlations"][:top]:
         lines += ["", "strongest correlations (Pearson r, two-tailed p):"]
         for c in out["correlations"][:top]:
@@ -282,6 +285,10 @@ def impact_diagnosis(out: dict) -> str:
                     + (num(r.get("delta_bic"), ".1f"),))
     lines += table(rows)
     lines += [f"    {k}: {r['added']}: {r['reading']}" for k, r in enumerate(out["ladder"]) if r["reading"]]
+    lines += [f"    {k}: note: {note}" for k, r in enumerate(out["ladder"]) for note in r.get("notes", ())]
+    if out["ladder"] and "n_nuisance" in out["ladder"][0]:
+        lines.append("    every law also fits each participant's contact-time offset and impact speed "
+                     "(nuisance, in BIC; not in params)")
     for s in out["steps"]:
         lines.append(f"[[Rung {s['rung']}: candidates from {s['from']}]] (best BIC first)")
         if not s["candidates"]:

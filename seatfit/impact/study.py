@@ -45,8 +45,10 @@ class ImpactResults:
                 for law, row in self.table.items()]
         top = [{"law": law, "metric": m, "characteristic": c, "r": r, "p": p, "n": n}
                for law, m, c, r, p, n in self.top_correlations(n_top)]
+        notes = [{"law": law, "participant": pid, "note": note}
+                 for law, per in self.results.items() for pid, r in per.items() for note in r.notes]
         return {"fitted": self.fitted, "participants": list(participants), "laws": list(self.laws),
-                "comparison": rows, "correlations": top, "skipped": list(self.skipped)}
+                "comparison": rows, "correlations": top, "skipped": list(self.skipped), "notes": notes}
 
 
 def fit_impacts(corridors: Mapping[str, Corridor], laws: Mapping[str, ContactLaw],
