@@ -1,6 +1,6 @@
 """Impact rungs that cannot be bought by nuisance (issue #19, item 4).
 
-* The diagnosis fits every law, the start's included, with a per-curve contact-time
+* The diagnosis fits every law, the start's included, with a per-trial contact-time
   offset and impact speed: plain mass-spring (MS) trials whose contact falls anywhere
   within a sample, or whose drop height scatters by ±2 mm, must earn no rung.
 * A nested candidate's fitted SSR is never above its parent's.
@@ -91,15 +91,19 @@ def test_the_nuisance_recovers_the_trials_alignment_and_speed(ms_case):
     case, cohort, offsets, speeds, steps = ms_case
     base = steps[0].current
     nb = nuisance_bounds(FS)
-    assert base.n_params == 1 and base.as_json()["n_nuisance"] == 2
+    # one offset and one speed per trial: 4 participants x 3 trials x 2
+    assert base.n_params == 1 and base.as_json()["n_nuisance"] == 24
     for i, k in enumerate(K_TRUE):
         fitted = base.nuisance[i]
-        assert nb["offset_s"][1] <= fitted["offset_s"] <= nb["offset_s"][2]
-        assert fitted["offset_s"] == pytest.approx(offsets[i], abs=0.1 / FS)
-        assert fitted["speed_ms"] == pytest.approx(speeds[i], rel=2e-3)
+        assert len(fitted["offset_s"]) == len(fitted["speed_ms"]) == 3
+        assert all(nb["offset_s"][1] <= o <= nb["offset_s"][2] for o in fitted["offset_s"])
+        assert all(nb["speed_ms"][1] <= v <= nb["speed_ms"][2] for v in fitted["speed_ms"])
+        # the mean curve pins the trials' mean offset and speed (each trial's own, weakly)
+        assert np.mean(fitted["offset_s"]) == pytest.approx(offsets[i], abs=0.15 / FS)
+        assert np.mean(fitted["speed_ms"]) == pytest.approx(speeds[i], rel=2e-3)
         assert base.values[i]["k"] == pytest.approx(k, rel=5e-3)
     if case == "height":        # the scatter is real: the fitted speeds differ as the truth's do
-        fitted = np.array([n["speed_ms"] for n in base.nuisance])
+        fitted = np.array([np.mean(n["speed_ms"]) for n in base.nuisance])
         assert np.corrcoef(fitted, speeds)[0, 1] > 0.9
 
 
@@ -107,7 +111,7 @@ def test_nuisance_counts_in_bic_for_every_law(ms_case):
     _, cohort, _, _, steps = ms_case
     n = np.array([ref.window.stop for ref in cohort.refs])
     for r in [steps[0].current, *steps[0].candidates]:
-        p = r.n_params + 2
+        p = r.n_params + 2 * 3          # an offset and a speed for each of the three trials
         expected = float(np.sum(n * np.log(r.ssr / n) + p * np.log(n)))
         assert r.bic == pytest.approx(expected, rel=1e-12)
 

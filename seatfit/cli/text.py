@@ -287,7 +287,7 @@ def impact_diagnosis(out: dict) -> str:
     lines += [f"    {k}: {r['added']}: {r['reading']}" for k, r in enumerate(out["ladder"]) if r["reading"]]
     lines += [f"    {k}: note: {note}" for k, r in enumerate(out["ladder"]) for note in r.get("notes", ())]
     if out["ladder"] and "n_nuisance" in out["ladder"][0]:
-        lines.append("    every law also fits each participant's contact-time offset and impact speed "
+        lines.append("    every law also fits each trial's contact-time offset and impact speed "
                      "(nuisance, in BIC; not in params)")
     for s in out["steps"]:
         lines.append(f"[[Rung {s['rung']}: candidates from {s['from']}]] (best BIC first)")

@@ -16,14 +16,15 @@ A candidate whose structure was already tried is left out; one with the structur
 catalog law is that law (MS+damping is VG, HZ+damping is HC; the effects then chain on
 it: HC+two_phase).
 
-Nuisance: every law, the start's included, also fits each participant's contact-time
-offset and impact speed (:data:`seatfit.impact.fit.NUISANCE`, bounded by
-:func:`~seatfit.impact.fit.nuisance_bounds`: ±1 sample about the nominal half sample,
+Nuisance: every law, the start's included, also fits each trial's contact-time offset
+and impact speed (:data:`seatfit.impact.fit.NUISANCE`, bounded by
+:func:`~seatfit.impact.fit.nuisance_bounds`: ±1.5 samples about the nominal half sample,
 ±:data:`~seatfit.impact.fit.SPEED_REL_UNCERTAINTY` of ``sqrt(2 g h)``, or the panel's
-``speed_rel_uncertainty``). Where the contact falls within a sample and the drop height
-scatters, a law that cannot shift or scale its curve would otherwise buy that with any
-added parameter. They count in BIC (2 per participant); being the same for every law,
-they cancel in ΔBIC.
+``speed_rel_uncertainty``); a mean curve is modelled as the mean of its trials' curves,
+the offsets started from :func:`~seatfit.impact.fit.offset_guess`. Where the contact
+falls within a sample and the drop height scatters, a law that cannot shift or scale its
+curve would otherwise buy that with any added parameter. They count in BIC (2 per trial);
+being the same for every law, they cancel in ΔBIC.
 
 Score: the fit's scaled residual has the 2-norm Err_RMSE (% of the mean force, see
 :func:`seatfit.impact.fit.rmse_scale`). Candidates are compared by BIC summed over the
@@ -66,8 +67,8 @@ from seatfit.errors import DataError, FitError, ModelError
 from seatfit.fit.metrics import SIGNIFICANT_DBIC
 from seatfit.fit.optimizers import batched_lm
 from seatfit.fit.optimizers.base import Scaler
-from seatfit.impact.fit import (HORIZON_CAP_S, NUISANCE, SPEED_REL_UNCERTAINTY, nuisance_bounds, rmse_scale,
-                                simulate_own_window, simulate_reference)
+from seatfit.impact.fit import (HORIZON_CAP_S, NUISANCE, SPEED_REL_UNCERTAINTY, n_trials, nuisance_bounds, offset_guess,
+                                rmse_scale, simulate_own_window, simulate_reference)
 from seatfit.impact.metrics import METRICS, impact_errors
 from seatfit.impact.segment import Corridor
 from seatfit.jsonable import finite
@@ -122,6 +123,11 @@ class ImpactPanel:
         """{name: (nominal, lower, upper)} of the nuisance parameters."""
         return nuisance_bounds(self.refs[0].fs, speed_rel=self.speed_rel_uncertainty)
 
+    @property
+    def n_trials(self) -> np.ndarray:
+        """Trials averaged in each participant's mean curve (each has its own nuisance)."""
+        return np.array([n_trials(r) for r in self.refs])
+
 
 @dataclass
 class Rung:
@@ -160,7 +166,7 @@ class Rung:
     def as_json(self, reference_bic: float | None = None) -> dict:
         key = "switch" if self.added.startswith("switch") else self.added.lstrip("+")
         out = {"law": self.spec, "added": self.added, "like": self.like, "n_params": self.n_params,
-               "n_nuisance": len(NUISANCE), "reading": READINGS.get(key, ""), "notes": list(self.notes),
+               "n_nuisance": sum(len(v) for nz in self.nuisance for v in nz.values()), "reading": READINGS.get(key, ""), "notes": list(self.notes),
                "mean": {m: finite(self.mean(m)) for m in METRICS},
                "sd": {m: finite(self.sd(m)) for m in METRICS}, "bic": self.bic}
         if reference_bic is not None:
@@ -254,9 +260,36 @@ def _prune(owner: np.ndarray):
     return screen
 
 
+def _trial_nuisance(cohort: ImpactPanel, values: Sequence[Mapping], trials=None,
+                    owner=None) -> tuple[np.ndarray, ...]:
+    """Per participant (rows; or per start, with ``trials`` its count of trials) and trial
+    (columns, padded to the most trials): offsets, speeds and the weights of the trials
+    in the mean curve (0 for padding)."""
+    nb = cohort.nuisance()
+    T = cohort.n_trials if trials is None else np.asarray(trials)
+    Tm = int(cohort.n_trials.max())
+    owners = owner if owner is not None else range(len(values))
+    guess = [np.resize(offset_guess(cohort.refs[o]), Tm) for o in owners]
+    off = np.full((len(values), Tm), nb["offset_s"][0])
+    spd = np.full((len(values), Tm), nb["speed_ms"][0])
+    wts = np.zeros((len(values), Tm))
+    for i, v in enumerate(values):
+        t = T[i]
+        off[i, :t] = np.broadcast_to(v["offset_s"], (t,)) if "offset_s" in v else guess[i][:t]
+        spd[i, :t] = np.broadcast_to(v.get("speed_ms", nb["speed_ms"][0]), (t,))
+        wts[i, :t] = 1.0 / t
+    return off, spd, wts
+
+
 def fit_batch(law: ContactLaw, cohort: ImpactPanel, starts: Sequence[Sequence[Mapping[str, float]]],
-              substeps: int = SEARCH_SUBSTEPS) -> list[dict[str, float]]:
+              substeps: int = SEARCH_SUBSTEPS) -> list[dict]:
     """Fit ``law``'s varying parameters to every participant's mean curve, from several starts.
+
+    The model of a mean curve is the mean of its trials' curves, each with its own
+    contact-time offset and impact speed (the nuisance): ``p + 2 T`` parameters a start
+    (T trials; columns of a participant with fewer trials than the most are idle). A
+    trial's curve is simulated again only when its law values or its own nuisance
+    changed: the Jacobian column of one trial's offset costs one curve, not T.
 
     Parameters
     ----------
@@ -264,26 +297,31 @@ def fit_batch(law: ContactLaw, cohort: ImpactPanel, starts: Sequence[Sequence[Ma
     cohort : ImpactPanel
     starts : per participant, a list of full parameter dicts (SI) to start from; fixed
         parameters (n of MS, R of VO) are taken from them, and the nuisance
-        (``offset_s``, ``speed_ms``) where given (else nominal).
+        (``offset_s``, ``speed_ms``: a number or one per trial) where given (else nominal).
     substeps : RK4 steps per sample.
 
     Returns
     -------
     Per participant, the values of the best start's fit (least Err_RMSE), the fitted
-    nuisance ``offset_s`` and ``speed_ms`` included.
+    nuisance ``offset_s`` and ``speed_ms`` (lists, one per trial) included.
     """
     names = law.varying
     if not names:
         raise FitError(f"law {law.name}: no parameter varies; nothing to fit")
     nb = cohort.nuisance()
-    cols = names + NUISANCE
+    T = cohort.n_trials
+    Tm = int(T.max())
     p = len(names)
-    lower = np.array([law.parameters[n].bounds[0] for n in names] + [nb[k][1] for k in NUISANCE])
-    upper = np.array([law.parameters[n].bounds[1] for n in names] + [nb[k][2] for k in NUISANCE])
+    lower = np.array([law.parameters[n].bounds[0] for n in names]
+                     + [nb["offset_s"][1]] * Tm + [nb["speed_ms"][1]] * Tm)
+    upper = np.array([law.parameters[n].bounds[1] for n in names]
+                     + [nb["offset_s"][2]] * Tm + [nb["speed_ms"][2]] * Tm)
     owner = np.array([i for i, ss in enumerate(starts) for _ in ss])
-    rows = [{**{k: nb[k][0] for k in NUISANCE}, **s} for ss in starts for s in ss]
+    rows = [dict(s) for ss in starts for s in ss]
+    off0, spd0, _ = _trial_nuisance(cohort, rows, T[owner], owner)
+    nz0 = np.hstack([off0, spd0])
     fixed = {n: np.array([r[n] for r in rows], dtype=float) for n in law.parameters if n not in names}
-    X0 = np.clip(np.array([[r[n] for n in cols] for r in rows], dtype=float), lower, upper)
+    X0 = np.clip(np.hstack([np.array([[r[n] for n in names] for r in rows], dtype=float), nz0]), lower, upper)
     width = max(ref.window.stop for ref in cohort.refs)
     REF = np.zeros((len(cohort.refs), width))
     MASK = np.zeros_like(REF)
@@ -293,15 +331,37 @@ def fit_batch(law: ContactLaw, cohort: ImpactPanel, starts: Sequence[Sequence[Ma
         MASK[i, :w.stop] = rmse_scale(ref.mean[w])
     masses = cohort.masses_kg
     sc = Scaler(lower, upper, X0[0])
+    cache: dict[tuple[int, int], tuple[tuple, np.ndarray]] = {}      # (start, trial) -> (key, curve)
 
     def resid(U, units):
         X = sc.to_x(U)
+        once = len(set(units.tolist())) == len(units)     # trial points (else Jacobian neighbours)
+        model = np.zeros((len(units), width))
+        need = []
+        for r, u in enumerate(units):
+            theta = X[r, :p].tobytes()
+            t_own = T[owner[u]]
+            for j in range(t_own):
+                key = (theta, X[r, p + j], X[r, p + Tm + j])
+                hit = cache.get((u, j))
+                if hit is not None and hit[0] == key:
+                    model[r] += hit[1] / t_own
+                else:
+                    need.append((r, j, key))
+        if need:
+            rr = np.array([q[0] for q in need])
+            jj = np.array([q[1] for q in need])
+            uu = units[rr]
+            vals = {n: v[uu] for n, v in fixed.items()}
+            vals.update({n: X[rr, k] for k, n in enumerate(names)})
+            f = simulate_reference(law, cohort.refs[0], masses[owner[uu]], vals, substeps=substeps,
+                                   n_samples=width, offset_s=X[rr, p + jj], speed_ms=X[rr, p + Tm + jj])
+            for (r, j, key), fr, u in zip(need, f, uu):
+                model[r] += fr / T[owner[u]]
+                if once:
+                    cache[(int(u), j)] = (key, fr)
         own = owner[units]
-        vals = {n: v[units] for n, v in fixed.items()}
-        vals.update({n: X[:, j] for j, n in enumerate(names)})
-        f = simulate_reference(law, cohort.refs[0], masses[own], vals, substeps=substeps, n_samples=width,
-                               offset_s=X[:, p], speed_ms=X[:, p + 1])
-        return (f - REF[own]) * MASK[own]
+        return (model - REF[own]) * MASK[own]
 
     st = batched_lm.solve(resid, sc.to_u(X0), max_iter=MAXITER, ftol=FTOL, xtol=1e-12,
                           gtol=1e-12, h=DIFF_STEP, screen=_prune(owner))
@@ -311,27 +371,30 @@ def fit_batch(law: ContactLaw, cohort: ImpactPanel, starts: Sequence[Sequence[Ma
     for i in range(len(cohort.refs)):
         units = np.flatnonzero(owner == i)
         best = units[int(np.argmin(cost[units]))]
-        out.append({**rows[best], **{n: float(X[best, j]) for j, n in enumerate(cols)}})
+        t = T[i]
+        out.append({**rows[best], **{n: float(X[best, j]) for j, n in enumerate(names)},
+                    "offset_s": [float(x) for x in X[best, p:p + t]],
+                    "speed_ms": [float(x) for x in X[best, p + Tm:p + Tm + t]]})
     return out
 
 
 def _evaluate(spec: str, law: ContactLaw, added: str, like: str, cohort: ImpactPanel,
-              values: list[dict[str, float]]) -> Rung:
-    """The five errors and BIC of ``law`` at per-participant values and nuisance (4
-    substeps; each curve simulated on to its own first minimum)."""
+              values: list[dict]) -> Rung:
+    """The five errors and BIC of ``law`` at per-participant values and per-trial nuisance
+    (4 substeps; each mean curve simulated on to its own first minimum)."""
     n_max = max(len(ref.mean) for ref in cohort.refs)
-    nb = cohort.nuisance()
     vals = {n: np.array([v[n] for v in values]) for n in law.parameters}
-    nz = {k: np.array([v.get(k, nb[k][0]) for v in values]) for k in NUISANCE}
-    sim, reached = simulate_own_window(law, cohort.refs[0], cohort.masses_kg, vals, n_samples=n_max, **nz)
+    off, spd, wts = _trial_nuisance(cohort, values)
+    sim, reached = simulate_own_window(law, cohort.refs[0], cohort.masses_kg, vals, n_samples=n_max,
+                                       offset_s=off, speed_ms=spd, weights=wts)
     errors, ssrs, bic = [], [], 0.0
-    p = len(law.varying) + len(NUISANCE)
     for i, ref in enumerate(cohort.refs):
         errors.append(impact_errors(ref, sim.force[i]))
         w = ref.window
         n = w.stop
         ssr = float(np.sum((sim.force[i, w] - ref.mean[w]) ** 2))
         ssrs.append(ssr)
+        p = len(law.varying) + len(NUISANCE) * int(cohort.n_trials[i])
         bic += n * math.log(max(ssr, 1e-300) / n) + p * math.log(n)
     notes = []
     if not reached.all():
@@ -339,12 +402,12 @@ def _evaluate(spec: str, law: ContactLaw, added: str, like: str, cohort: ImpactP
         notes.append(f"Err_imp undefined for {who}: the simulated force has no first minimum after "
                      f"its peak within {HORIZON_CAP_S:g} s of contact; the mean is over the others")
     law_values = [{n: v[n] for n in v if n not in NUISANCE} for v in values]
+    nuisance = [{"offset_s": [float(x) for x in off[i, :t]], "speed_ms": [float(x) for x in spd[i, :t]]}
+                for i, t in enumerate(cohort.n_trials)]
     return Rung(spec, law, added, like, law_values, errors, sim.delta.max(axis=1), float(bic),
-                [{k: float(nz[k][i]) for k in NUISANCE} for i in range(len(values))],
-                np.array(ssrs), notes)
+                nuisance, np.array(ssrs), notes)
 
 
-# -- start values ------------------------------------------------------------------------
 def _equivalent(law: ContactLaw, current: Rung, i: int, table2: Mapping[str, float]) -> dict[str, float] | None:
     """The point of ``law`` that reproduces the current fit of participant ``i`` exactly
     (values and nuisance), or None if ``law`` does not contain the current law (a switch

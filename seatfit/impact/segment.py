@@ -167,6 +167,7 @@ class Corridor:
     n_sd: float
     trials: tuple[Segmentation, ...]
     reference: CurveSegmentation
+    curves: np.ndarray | None = None    # the trials aligned at T_imp, bias-free (n_trials, n), N
 
     @property
     def lo(self) -> np.ndarray:
@@ -230,4 +231,4 @@ def corridor(trials: Sequence, fs: float, *, n_sd: float = 2.0, extra_s: float =
     sd = stack.std(axis=0, ddof=1) if len(curves) > 1 else np.zeros(n)
     w = segment_options.get("min_window_s", 0.01)
     ref = segment_curve(mean, fs, i_imp=0, min_window_s=w, where=f"{where} mean curve")
-    return Corridor(fs, np.arange(n) / fs, mean, sd, n_sd, tuple(segs), ref)
+    return Corridor(fs, np.arange(n) / fs, mean, sd, n_sd, tuple(segs), ref, stack)
