@@ -198,7 +198,7 @@ def skewed_study(study, tau=TAU, magnitudes=(0.3, 0.98, 1.92), seed=0, effects=(
         noise = rng.standard_normal(len(FREQ)) + 1j * rng.standard_normal(len(FREQ))
         psd = np.full(len(FREQ), m ** 2 / (FREQ[-1] - FREQ[0]))
         spectra[f"e{len(spectra) + 1}"] = {"am": FRF(
-            FREQ, skewed + ERROR * np.abs(skewed) / math.sqrt(2) * noise, "kg",
+            FREQ, skewed + ERROR * np.abs(skewed) * noise, "kg",
             np.full(len(FREQ), 0.99), np.full(len(FREQ), ERROR), 20, psd)}
     return path, spectra
 

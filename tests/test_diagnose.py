@@ -66,7 +66,7 @@ def synthetic_study(folder: Path, study, effect=None, softening_kn=None, seed=0,
                 p["k1"] = equivalent_k1(model, params, psd, softening_kn)
             H = model.frf(FREQ, p, outputs=["apparent_mass"])["apparent_mass"]
             noise = rng.standard_normal(len(H)) + 1j * rng.standard_normal(len(H))
-            H = H + ERROR * np.abs(H) / np.sqrt(2) * noise
+            H = H + ERROR * np.abs(H) * noise     # e |H| in each part, as diagnose assumes
             frf = FRF(FREQ, H, "kg", np.full(len(FREQ), 0.99), np.full(len(FREQ), ERROR), 20, psd)
             write_tree(root.create_group(s.id).create_group("am"), frf.to_tree())
     pipeline.fit(path)
@@ -113,7 +113,7 @@ def test_json_output_has_exactly_the_documented_shape(study):
     result = CliRunner().invoke(main, ["diagnose", str(path), "--json"])
     assert result.exit_code == 0, result.output
     out = json.loads(result.output)
-    assert set(out) == {"baseline", "failures", "suggestions"}
+    assert set(out) == {"baseline", "failures", "suggestions", "calibration"}
     assert set(out["baseline"]) == {"objective", "value", "refits", "note"}
     assert out["baseline"]["objective"] == "qe_complex"
     assert out["failures"] and out["suggestions"]
@@ -123,10 +123,15 @@ def test_json_output_has_exactly_the_documented_shape(study):
         assert len(f["band_hz"]) == 2 and f["band_hz"][0] <= f["band_hz"][1]
     for s in out["suggestions"]:
         assert set(s) == {"effect", "at", "params", "value_before", "value_after", "reduction",
-                          "delta_bic", "significant"}
+                          "delta_bic", "effect_size_sigma", "implausible", "ambiguous",
+                          "significant"}
         assert isinstance(s["significant"], bool) and isinstance(s["params"], dict)
-    dbic = [s["delta_bic"] for s in out["suggestions"]]
-    assert dbic == sorted(dbic)                   # best first
+        assert not (s["significant"] and s["implausible"])
+    # best first, the implausible after every plausible one
+    order = [(s["implausible"] is not None, s["delta_bic"]) for s in out["suggestions"]]
+    assert order == sorted(order)
+    c = out["calibration"]                        # the delay is significant: calibrated
+    assert c["replicates"] == len(c["null_min_dbic"]) >= 3 and c["threshold"] <= -10
 
 
 def test_a_record_that_changes_halfway_is_flagged_non_stationary():

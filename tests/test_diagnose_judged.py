@@ -1,0 +1,153 @@
+"""Diagnose judged on data made outside the model's frequency domain: a Welch estimate's
+blurring is not an effect, a phase-only effect counts under a modulus objective, an
+implausible fit is never first, and a second run gives the same answer.
+
+The Welch cases are time histories: a white seat acceleration filtered by the exact
+model response in the frequency domain (a periodic record, so the filtering is exact),
+plus output noise shaped like the response (a flat coherence), estimated by the Welch
+estimator as a lab would. Their truths are the model's parameters and scipy's FFT.
+"""
+
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from conftest import write_config
+from seatfit import pipeline
+from seatfit.cli import main
+from seatfit.config import load_config
+from seatfit.io.store import transaction, write_tree
+from seatfit.models.mechanism import build
+from seatfit.models.spec import load_model
+from seatfit.spectral.frf import FRF, estimate_frf
+
+FS_HZ = 64.0
+NPERSEG = 512                                  # 0.125 Hz lines
+BAND_HZ = (0.5, 10.0)
+
+
+def welch_record(H_of, n_samples, noise_ratio, rng):
+    """(input, output) time histories: output = H * input (exact, periodic) + noise
+    shaped like the output with rms ``noise_ratio`` of it (coherence 1 / (1 + r²))."""
+    f = np.fft.rfftfreq(n_samples, 1 / FS_HZ)
+    H = np.zeros(f.size, complex)
+    H[1:] = H_of(f[1:])
+    H[0] = H[1].real
+    x = rng.standard_normal(n_samples)
+    y = np.fft.irfft(H * np.fft.rfft(x), n_samples)
+    n = np.fft.irfft(np.abs(H) * np.fft.rfft(rng.standard_normal(n_samples)), n_samples)
+    return x, y + noise_ratio * n
+
+
+def write_study(study, model_dict, frfs, fit_extra=None):
+    """The study config and a store whose /spectra hold ``frfs`` ({session: {q: FRF}})."""
+    path, config = study
+    config["sessions"] = [dict(config["sessions"][0], id=s) for s in frfs]
+    config["model"] = model_dict
+    config["fit"] = {"targets": ["am"], "objective": "qe_complex", "optimizer": "multistart",
+                     "seed": 3, "per": "session", **(fit_extra or {})}
+    config["estimate"]["window"] = "hann"
+    write_config(path, config)
+    cfg = load_config(path)
+    with transaction(cfg.output, study=cfg.study, config_text=cfg.text) as f:
+        root = f.create_group("spectra")
+        for s, by_q in frfs.items():
+            for q, frf in by_q.items():
+                write_tree(root.require_group(s).create_group(q), frf.to_tree())
+    pipeline.fit(path)
+    return path
+
+
+def test_a_sharp_lightly_damped_control_estimated_by_welch_gives_no_suggestion(study):
+    """lateral-3dof-B as published, 480 averages at coherence 0.999 (random error about
+    0.12 %): the Hann window's blurring of the apparent-mass peak (about 0.9 %) exceeds
+    the random error, so the truth itself misses the estimate by 6 sigma; nothing is
+    missing from the model, and nothing may be suggested."""
+    spec = load_model("lateral-3dof-B")
+    params = {n: p.value for n, p in spec.parameters.items()}
+    model = build(spec)
+    rng = np.random.default_rng(20261221)
+    x, y = welch_record(lambda f: model.frf(f, params, outputs=["apparent_mass"])
+                        ["apparent_mass"], 480 * NPERSEG // 2, 0.0316, rng)
+    frf = estimate_frf(x, y, fs=FS_HZ, window="hann", nperseg=NPERSEG, noverlap=NPERSEG // 2,
+                       detrend="constant", estimator="H1", units="kg").band(*BAND_HZ)
+    assert np.median(frf.random_error) < 0.002
+    truth = model.frf(frf.freq_hz, params, outputs=["apparent_mass"])["apparent_mass"]
+    z = np.abs(frf.H - truth) / (frf.random_error * np.abs(frf.H))
+    assert z.max() > 4          # the blurring shows: the truth itself misses the estimate
+    path = write_study(study, {"name": "lateral-3dof-B"}, {"e1": {"am": frf}})
+    out = pipeline.diagnose(path)
+    assert not [s for s in out["suggestions"] if s["significant"]], out["suggestions"][:3]
+
+
+def test_the_window_bias_accounts_for_what_the_truth_misses_of_a_welch_estimate():
+    """The chi-square of the true model against a Welch estimate at coherence 0.999 is far
+    above its expectation; against the error budget widened by the window's predicted
+    bias (``spectral.resolution``) it is at its expectation (2 per line: real and
+    imaginary parts), within 3 of its standard deviations (lines correlated: N_eff)."""
+    from seatfit.spectral.resolution import dense_grid, expected_estimate
+    spec = load_model("lateral-3dof-B")
+    params = {n: p.value for n, p in spec.parameters.items()} | {"c1": 300.0}
+    model = build(spec)
+
+    def H_of(f):
+        return model.frf(f, params, outputs=["apparent_mass"])["apparent_mass"]
+    x, y = welch_record(H_of, 960 * NPERSEG // 2, 0.0316, np.random.default_rng(3))
+    frf = estimate_frf(x, y, fs=FS_HZ, window="hann", nperseg=NPERSEG, noverlap=NPERSEG // 2,
+                       detrend="constant", estimator="H1", units="kg").band(*BAND_HZ)
+    truth = H_of(frf.freq_hz)
+    dense, _ = dense_grid(frf.freq_hz, "hann")
+    bias = np.abs(expected_estimate(H_of(np.maximum(np.abs(dense), 1e-6)), frf.freq_hz.size, "hann") - truth)
+    sigma = frf.random_error * np.abs(frf.H)
+    n, n_eff = 2 * frf.freq_hz.size, 2 * frf.freq_hz.size * frf.independent_fraction
+    spread = np.sqrt(2 * n_eff) * n / n_eff
+    raw = np.sum(np.abs(frf.H - truth) ** 2 / sigma ** 2)
+    budgeted = np.sum(np.abs(frf.H - truth) ** 2 / (sigma ** 2 + bias ** 2))
+    assert raw > n + 4 * spread
+    assert abs(budgeted - n) < 3 * spread
+
+
+def test_a_transmissibility_delay_is_significant_under_a_modulus_objective(study):
+    """A 12 ms delay on the head (m3) transmissibility, fitted by moduli only: the
+    candidates are scored on the phase too, so the delay is found and significant."""
+    spec = load_model("lateral-3dof-B")
+    model = build(spec)
+    params = {n: p.value for n, p in spec.parameters.items()}
+    freq = np.arange(4, 161) * 0.0625
+    rng = np.random.default_rng(7)
+    frfs = {}
+    for s in ("e1", "e2"):
+        H = model.frf(freq, params, outputs=["H3b"])["H3b"] * np.exp(-2j * np.pi * freq * 0.012)
+        e = np.full(freq.size, 0.01)
+        H = H + e * np.abs(H) * (rng.standard_normal(freq.size) + 1j * rng.standard_normal(freq.size))
+        frfs[s] = {"torso": FRF(freq, H, "1", np.full(freq.size, 0.99), e, 40)}
+    path = write_study(study, {"name": "lateral-3dof-B"}, frfs,
+                       {"targets": [{"quantity": "torso", "output": "H3b"}],
+                        "objective": "qe_modulus"})
+    out = pipeline.diagnose(path)
+    top = next(s for s in out["suggestions"] if s["significant"])
+    assert top["effect"] == "delay" and top["at"] in ("H3b", "torso_acc")
+    tau = next(v for k, v in top["params"].items() if k.startswith("tau_"))
+    assert abs(tau) == pytest.approx(0.012, rel=0.05)
+
+
+def test_diagnose_twice_gives_the_same_answer(study):
+    """The second run judges the baseline the first one did (never its candidates)."""
+    spec = load_model("lateral-3dof-B")
+    model = build(spec)
+    params = {n: p.value for n, p in spec.parameters.items()}
+    freq = np.arange(4, 161) * 0.0625
+    rng = np.random.default_rng(11)
+    H = model.frf(freq, params, outputs=["apparent_mass"])["apparent_mass"] \
+        * np.exp(-2j * np.pi * freq * 0.01)
+    e = np.full(freq.size, 0.01)
+    H = H + e * np.abs(H) * (rng.standard_normal(freq.size) + 1j * rng.standard_normal(freq.size))
+    path = write_study(study, {"name": "lateral-3dof-B"},
+                       {"e1": {"am": FRF(freq, H, "kg", np.full(freq.size, 0.99), e, 40)}})
+    runs = [CliRunner().invoke(main, ["diagnose", str(path), "--json"]) for _ in range(2)]
+    assert all(r.exit_code == 0 for r in runs), runs[0].output
+    first, second = (json.loads(r.output) for r in runs)
+    assert first == second
+    assert first["suggestions"][0]["effect"] == "delay"
