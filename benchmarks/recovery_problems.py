@@ -101,8 +101,10 @@ def physical(model, full: dict, freq: np.ndarray, outputs: list[str]) -> bool:
 
 def noisy_frf(H: np.ndarray, freq: np.ndarray, noise: float, units: str,
               rng: np.random.Generator) -> FRF:
-    """``H`` plus complex circular Gaussian noise of relative sd ``noise``, as measured."""
-    z = (rng.standard_normal(H.size) + 1j * rng.standard_normal(H.size)) / np.sqrt(2)
+    """``H`` plus complex circular Gaussian noise, sd ``noise |H|`` in the real and in the
+    imaginary part: |H| and the phase then have the relative sd ``noise`` that the FRF's
+    random_error states (Bendat & Piersol's normalised random error)."""
+    z = rng.standard_normal(H.size) + 1j * rng.standard_normal(H.size)
     coherence = 1.0 / (1.0 + 2.0 * N_AVG * noise ** 2)       # random_error(coherence) = noise
     return FRF(freq, H + noise * np.abs(H) * z, units, np.full(H.size, coherence),
                np.full(H.size, noise), N_AVG)

@@ -7,8 +7,6 @@ the closed forms ``(H + m_p) e^(-+j w tau) - m_p`` and ``T e^(-+j w tau)`` are w
 here from the undelayed model response.
 """
 
-import math
-
 import numpy as np
 import pytest
 

@@ -57,31 +57,31 @@ def _body_mass(spec, values: dict) -> float:
                      if b.moves_with is None and isinstance(b.mass, str)))
 
 
-def implausible(candidate, spec, baseline_values: dict, band_hz: tuple[float, float]
-                ) -> str | None:
-    """Why a fitted candidate is not physical (module docstring), or None."""
-    p, at, name = candidate.params, candidate.at, candidate.name
-    if not p:
-        return None
+def implausible(name: str, at: str, fits, spec, baseline_values: dict,
+                band_hz: tuple[float, float]) -> str | None:
+    """Why a fitted effect (``name`` at ``at``; its FitRecords, one per unit) is not
+    physical (module docstring), or None. Each unit's fit is judged."""
     body = _body_mass(spec, baseline_values)
-    if name == "attached_mass":
-        m, k = p.get(f"m_a_{at}", 0.0), p.get(f"k_a_{at}", 0.0)
-        f0 = math.sqrt(k / m) / (2 * math.pi) if m > 0 and k > 0 else 0.0
-        if not band_hz[0] <= f0 <= band_hz[1]:
-            return (f"its resonance ({f0:.4g} Hz) lies outside the band "
-                    f"{band_hz[0]:.4g}-{band_hz[1]:.4g} Hz")
-        if body and m > MAX_MASS_FRACTION * body:
-            return f"its mass ({m:.4g} kg) is over half the body's ({body:.4g} kg)"
-    if name == "rigid_mass" and body and abs(p.get("m_rigid", 0.0)) > MAX_MASS_FRACTION * body:
-        return f"its mass ({p['m_rigid']:.4g} kg) is over half the body's ({body:.4g} kg)"
-    if name == "hysteretic_damping" and p.get(f"eta_{at}", 0.0) > MAX_LOSS_FACTOR:
-        return f"its loss factor ({p[f'eta_{at}']:.4g}) is over {MAX_LOSS_FACTOR:g}"
-    for fit in candidate.fits:
-        for n in p:
-            e = fit.params.get(n)
-            at_zero = e is not None and e.lo == 0 and abs(e.value) <= abs(e.hi - e.value)
-            if e is not None and e.vary and e.at_bound and not at_zero:
-                return f"{n} is at a bound of its range ({e.value:.4g} in [{e.lo:.4g}, {e.hi:.4g}])"
+    for fit in fits:
+        p = {n: e.value for n, e in fit.params.items()}
+        if name == "attached_mass" and f"m_a_{at}" in p:
+            m, k = p[f"m_a_{at}"], p[f"k_a_{at}"]
+            f0 = math.sqrt(k / m) / (2 * math.pi) if m > 0 and k > 0 else 0.0
+            if not band_hz[0] <= f0 <= band_hz[1]:
+                return (f"its resonance ({f0:.4g} Hz) lies outside the band "
+                        f"{band_hz[0]:.4g}-{band_hz[1]:.4g} Hz")
+            if body and m > MAX_MASS_FRACTION * body:
+                return f"its mass ({m:.4g} kg) is over half the body's ({body:.4g} kg)"
+        if name == "rigid_mass" and body and abs(p.get("m_rigid", 0.0)) > MAX_MASS_FRACTION * body:
+            return f"its mass ({p['m_rigid']:.4g} kg) is over half the body's ({body:.4g} kg)"
+        if name == "hysteretic_damping" and p.get(f"eta_{at}", 0.0) > MAX_LOSS_FACTOR:
+            return f"its loss factor ({p[f'eta_{at}']:.4g}) is over {MAX_LOSS_FACTOR:g}"
+        for n, e in fit.params.items():
+            if n in baseline_values or not e.vary or not e.at_bound:
+                continue                # the base model's own, fixed, or inside its range
+            if e.lo == 0 and abs(e.value) <= abs(e.hi - e.value):
+                continue                # a null term: judged by the effect's size
+            return f"{n} is at a bound of its range ({e.value:.4g} in [{e.lo:.4g}, {e.hi:.4g}])"
     return None
 
 

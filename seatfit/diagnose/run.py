@@ -250,7 +250,8 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
             cand.holds_out = all(c < b for c, b in zip(cand_err, base_err))
         cand.effect_size = effect_size(ctx.joint_pairs if cand.joint else ctx.reference_pairs,
                                        cand.pairs)
-        cand.implausible = implausible(cand, spec, ctx.base_start, ctx.band)
+        cand.implausible = implausible(cand.name, cand.at, cand.fits, spec, ctx.base_start,
+                                       ctx.band)
     passing = [c for c in cands if significant(c)]
     calibration = _calibrate(ctx, passing) if passing else None
     threshold = calibration.threshold if calibration else SIGNIFICANT_DBIC
@@ -322,13 +323,25 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
         reference, value_before = ctx.reference, float(sum(f.value for f in ctx.baseline))
     if cand.pairs:         # keep each unit's better fit of the two stages
         old = {f.unit: (p, f) for p, f in cand.pairs}
-        pairs = [(p, f) if f.value <= old[f.unit][1].value else old[f.unit] for p, f in pairs]
+        pairs = [(p, f) if not _preferred(ctx, cand, old[f.unit][1], f) else old[f.unit]
+                 for p, f in pairs]
     cand.pairs = pairs
     s = _score(pairs)
     cand.delta_bic = s.bic - reference.bic
     cand.value_before = value_before
     added = [n for n in model_c.param_names if n not in ctx.model.param_names]
     cand.params = {n: float(np.mean([f.params[n].value for _, f in pairs])) for n in added}
+
+
+def _preferred(ctx: _Context, cand: Candidate, a: FitRecord, b: FitRecord) -> bool:
+    """Whether fit ``a`` of a candidate is better than ``b``: a physical one (``judge``)
+    before one that is not, then the lower chi-square. A search that lands an effect at
+    the edge of its range or a 36 kg "attached mass" must not hide the physical fit of
+    the same effect that another start found."""
+    def key(f):
+        return (implausible(cand.name, cand.at, [f], ctx.spec, ctx.base_start, ctx.band)
+                is not None, f.value)
+    return key(a) < key(b)
 
 
 def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool) -> list[tuple]:
@@ -359,7 +372,7 @@ def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool) ->
             x = np.array([start[n] for n in problem.names])
             fit = run_fit(problem, optimizer="gradient", options={"x_start": x},
                           seed=ctx.seed, rng=rng, unit=unit)
-            if best is None or fit.value < best[1].value:
+            if best is None or _preferred(ctx, cand, fit, best[1]):
                 best = (problem, fit)
         out.append(best)
     return out
