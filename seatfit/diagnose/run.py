@@ -349,8 +349,10 @@ def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool) ->
 
     The first start is the baseline's values (refitted by chi-square) with the failure's
     guess. With ``explore`` every variant of the guesses (:func:`variants`) is also
-    tried, from the baseline's values and from the model's own defaults: a baseline that
-    absorbed the missing effect into its parameters can be a poor place to start from.
+    tried, from the baseline's values and from the model's own defaults, and the default
+    global strategy (multistart over the candidate's whole box) from the first start: a
+    baseline that absorbed the missing effect into its parameters can be a poor place to
+    start from.
     """
     specs = [apply_effects(ctx.spec, [v]) for v in variants(cand, ctx.band, ctx.failures)]
     specs = specs if explore else specs[:1]
@@ -374,8 +376,22 @@ def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool) ->
                           seed=ctx.seed, rng=rng, unit=unit)
             if best is None or _preferred(ctx, cand, fit, best[1]):
                 best = (problem, fit)
+        if explore:         # and the default global strategy over the candidate's box
+            (_, wide), = plan(ctx.cfg, ctx.spectra, model_c, per=ctx.per,
+                              sessions=_unit_sessions(ctx, unit), starts={"*": starts[0]},
+                              objective=SEARCH_OBJECTIVE, weights="inverse_variance")
+            fit = run_fit(wide, optimizer=DEFAULT_OPTIMIZER, options={}, seed=ctx.seed,
+                          rng=rng, unit=unit)
+            if _preferred(ctx, cand, fit, best[1]):
+                best = (problem, fit)
         out.append(best)
     return out
+
+
+def _unit_sessions(ctx: _Context, unit: str) -> list:
+    """The config sessions a unit fits (its reference fit's sessions)."""
+    ids = set(ctx.reference_fits[unit].sessions)
+    return [s for s in ctx.cfg.sessions if s.id in ids]
 
 
 def _polish(ctx: _Context, cand: Candidate) -> None:
