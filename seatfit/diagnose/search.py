@@ -125,26 +125,52 @@ def trends(baseline: list[FitRecord], sessions) -> dict[str, float]:
 
 def candidates(spec, failures: list[Failure], quantity_kinds: dict[str, str],
                output_of: dict[str, str], stiffness_trends: dict[str, float]) -> list[Candidate]:
-    """Effects worth trying, with first guesses from the failures (deduplicated)."""
+    """Effects worth trying, with first guesses from the failures (deduplicated).
+
+    On planar models an attached mass is tried at the base and at every moving body's
+    centre of mass, along the excitation; a link from every moving body's centre of mass
+    to the base along the excitation and across it (the other in-plane axis: a backrest
+    at the trunk, the seat at the thigh, the floor at the foot, a headrest) and to fixed
+    ground along the excitation (hands on a wheel or a rail off the platform): 3 links
+    per body, 15 on the 7-DOF model. Named points and the other directions are left to
+    the user (``model.effects``): they multiply the candidates without a failure
+    signature that tells them apart.
+    """
     moving = [b for b, body in spec.bodies.items() if body.moves_with is None]
     out: dict[tuple, Candidate] = {}
 
     def add(effect: dict, joint: bool = False):
-        key = (effect["effect"], effect.get("at"))
+        key = (effect["effect"], effect.get("at"), effect.get("to"), effect.get("direction"))
         out.setdefault(key, Candidate(effect, joint))
+
+    if spec.planar:
+        across = "x" if spec.excitation == "z" else "z"
+        places = (("base", spec.excitation), ("base", across), ("ground", spec.excitation))
+        # a first guess a tenth of the model's own translational stiffnesses
+        ks = [spec.parameters[e.k].value for e in spec.elements if e.type == "spring_damper"
+              and e.k in spec.parameters]
+        k_planar = float(np.clip(0.1 * np.median(ks), 50.0, 1e5)) if ks else 2000.0
+
+    def add_links(k: float, c: float):
+        for at in moving:
+            if spec.planar:
+                for to, d in places:
+                    add({"effect": "link", "at": at, "to": to, "direction": d,
+                         "k": k_planar, "c": k_planar / 20})
+            else:
+                add({"effect": "link", "at": at, "k": k, "c": c})
 
     for f in sorted(failures, key=lambda f: -f.max_sigma):
         am = quantity_kinds.get(f.quantity) == "apparent_mass"
-        if f.kind in ("peak", "notch") and not spec.planar:
+        if f.kind in ("peak", "notch"):
             mass = float(np.clip(0.4 * abs(f.detail["delta"]), 0.5, 30.0)) if am else 5.0
             for at in ["base", *moving]:
                 add({"effect": "attached_mass", "at": at, "f0_hz": f.detail["f_hz"],
                      "mass_kg": mass})
-        elif f.kind == "low_frequency" and not spec.planar:
+        elif f.kind == "low_frequency":
             w = 2 * np.pi * f.detail["f_hz"]
             k = float(np.clip(w ** 2 * abs(f.detail["delta"]), 50.0, 1e5)) if am else 2000.0
-            for at in moving:
-                add({"effect": "link", "at": at, "k": k, "c": k / 20})
+            add_links(k, k / 20)
         elif f.kind == "phase_drift":
             add({"effect": "delay", "at": output_of[f.quantity],
                  "tau_s": float(np.clip(f.detail["tau_s"], -0.049, 0.049))})
@@ -162,12 +188,11 @@ def candidates(spec, failures: list[Failure], quantity_kinds: dict[str, str],
         if quantity_kinds.get(q) == "apparent_mass":
             add({"effect": "rigid_mass", "at": "base",
                  "mass_kg": float(np.clip(f.detail["offset"].real, -59, 59))})
-    if failures and not spec.planar:
+    if failures:
         # a contact to ground (hands on a wheel, a backrest) stiffens the whole response;
         # a baseline that fits well without it shows no low-frequency signature, so it
         # is always tried, from a stiffness that the variants scale by 0.1 and 10
-        for at in moving:
-            add({"effect": "link", "at": at, "k": 2000.0, "c": 100.0})
+        add_links(2000.0, 100.0)
     if failures and spec.planar and spec.gravity is None:
         add({"effect": "gravity", "at": "model"})
     if failures:

@@ -53,44 +53,141 @@ def _param(value, lo, hi, units, description=""):
             "description": description}
 
 
-def _chain_only(spec: ModelSpec, effect: str) -> None:
-    if spec.planar:
-        raise ModelError(f"effect {effect}: only chain models are supported (model "
-                         f"{spec.name} is planar)")
-
-
 def _body_or_base(spec: ModelSpec, at: str, effect: str) -> None:
     if at != "base" and at not in spec.bodies:
         raise ModelError(f"effect {effect}: at={at!r} is not a body of {spec.name}; use base "
                          f"or one of {', '.join(spec.bodies)}")
 
 
+def _planar_direction(spec: ModelSpec, direction, effect: str) -> tuple[tuple[str, str], str]:
+    """A planar effect's direction as unit ([ex, ez] expressions, label for names).
+
+    ``None`` is the model's excitation axis; ``x`` and ``z`` the axes; a number an angle
+    in rad from +x towards +z (the convention of the catalog's segment angles); a pair
+    ``[ex, ez]`` of numbers or expressions of parameters (e.g. the backrest normal
+    ``[-sin(th2_0), cos(th2_0)]``), normalised here."""
+    direction = spec.excitation if direction is None else direction
+    if direction in ("x", "z"):
+        return (("1", "0") if direction == "x" else ("0", "1")), direction
+    if isinstance(direction, (int, float)) and not isinstance(direction, bool) and \
+            math.isfinite(direction):
+        return (repr(math.cos(direction)), repr(math.sin(direction))), \
+            f"a{round(math.degrees(direction)) % 360}"
+    if isinstance(direction, (list, tuple)) and len(direction) == 2 and \
+            all(isinstance(d, (str, int, float)) and not isinstance(d, bool)
+                for d in direction):
+        if all(isinstance(d, (int, float)) for d in direction) and \
+                not math.hypot(*direction) > 0:
+            raise ModelError(f"effect {effect}: direction={list(direction)!r} has no length")
+        ex, ez = (f"({d})" for d in direction)
+        norm = f"sqrt({ex}**2 + {ez}**2)"
+        return (f"{ex}/{norm}", f"{ez}/{norm}"), "d"
+    raise ModelError(f"effect {effect}: direction={direction!r}: expected x, z, an angle "
+                     f"(rad, from +x towards +z) or [ex, ez]")
+
+
+def _planar_end(spec: ModelSpec, at: str, point, effect: str) -> str:
+    """The element end on body ``at``: its named point, else the body (centre of mass)."""
+    if point is None:
+        return at
+    moving = [p for p, pt in spec.points.items() if pt.on is None]
+    if point not in moving:
+        raise ModelError(f"effect {effect}: point={point!r} is not a moving point of "
+                         f"{spec.name}; points: {', '.join(moving) or 'none'}")
+    return point
+
+
+def _taken(spec: ModelSpec) -> set[str]:
+    return {*spec.parameters, *spec.bodies, *spec.points, *spec.coordinate_names,
+            *(e.key for e in spec.elements), *(e.name for e in spec.elements if e.name)}
+
+
+def _names(spec: ModelSpec, patterns: dict[str, str], at: str, tag: str, effect: str) -> dict:
+    """The names of an effect's new entries: ``pattern.format(at)`` (the chain names, kept
+    for the first effect of its kind at ``at``); if one is taken (a second link or mass at
+    the same place), ``at_tag`` in place of ``at``, ``tag`` saying what differs."""
+    taken = _taken(spec)
+    for place in (at, f"{at}_{tag}" if tag else None):
+        if place is None:
+            continue
+        names = {key: pattern.format(place) for key, pattern in patterns.items()}
+        if not taken & set(names.values()):
+            return names
+    raise ModelError(f"effect {effect}: {spec.name} already has it at {at}"
+                     f"{f' ({tag})' if tag else ''}; {', '.join(sorted(taken & set(names.values())))} "
+                     f"exist")
+
+
 def attached_mass(spec: ModelSpec, at: str = "base", f0_hz: float = 8.0,
-                  mass_kg: float = 5.0, zeta: float = 0.2) -> ModelSpec:
-    """A mass on a spring-damper joined to ``at``; resonance near ``f0_hz`` (guess)."""
-    _chain_only(spec, "attached_mass")
+                  mass_kg: float = 5.0, zeta: float = 0.2, point: str | None = None,
+                  direction=None) -> ModelSpec:
+    """A mass on a spring-damper joined to ``at``; resonance near ``f0_hz`` (guess).
+
+    Planar models: the mass sits at ``point`` of body ``at`` (default the body's centre of
+    mass) and moves on the spring along ``direction`` (default the excitation axis; see
+    :func:`_planar_direction`), carried by the point across it; its coordinate is the
+    spring's stretch. At the base (which translates along the excitation only) the mass
+    moves along the excitation axis.
+    """
     _body_or_base(spec, at, "attached_mass")
     if not 0 < f0_hz < 1000 or mass_kg <= 0 or not 0 <= zeta < 2:
         raise ModelError(f"effect attached_mass: needs 0 < f0_hz, 0 < mass_kg, 0 <= zeta < 2; "
                          f"got f0_hz={f0_hz}, mass_kg={mass_kg}, zeta={zeta}")
-    body, coord = f"ma_{at}", f"{spec.direction}_a_{at}"
-    m, k_, c_ = f"m_a_{at}", f"k_a_{at}", f"c_a_{at}"
+    if spec.planar and at != "base" and spec.bodies[at].moves_with is not None:
+        raise ModelError(f"effect attached_mass: body {at!r} moves with the base; use at=base")
+    if spec.planar and at == "base" and point is not None:
+        raise ModelError(f"effect attached_mass: at=base, point={point!r}: the base translates "
+                         "rigidly, every point of it alike (omit point)")
     k = mass_kg * (2 * math.pi * f0_hz) ** 2
     c = 2 * zeta * math.sqrt(k * mass_kg)
+    if spec.planar:
+        (ex, ez), label = _planar_direction(spec, direction, "attached_mass")
+        tag = "_".join(filter(None, (point, label)))
+    else:
+        if point is not None or direction is not None:
+            raise ModelError(f"effect attached_mass: {spec.name} is a chain (one direction, "
+                             "bodies without points); omit point and direction")
+        label, tag = spec.direction, ""
+    n = _names(spec, {"body": "ma_{}", "coord": f"{label}_a_{{}}", "m": "m_a_{}",
+                      "k": "k_a_{}", "c": "c_a_{}"}, at, tag, "attached_mass")
+    coord = n["coord"]
+    element = {"type": "spring_damper", "between": [at, n["body"]], "k": n["k"], "c": n["c"]}
+    if not spec.planar:
+        body = {"mass": n["m"], "position": coord}
+    elif at == "base":
+        if label != spec.excitation:
+            raise ModelError(f"effect attached_mass: at=base, direction={direction!r}: the "
+                             f"base moves along {spec.excitation} only; a mass on it moves "
+                             f"along {spec.excitation} (omit direction)")
+        body = {"mass": n["m"], "x": f"({ex})*{coord}", "z": f"({ez})*{coord}"}
+        element["direction"] = [ex, ez]
+    else:
+        end = _planar_end(spec, at, point, "attached_mass")
+        where = spec.points[end] if point is not None else spec.bodies[at]
+        body = {"mass": n["m"], "x": f"{where.x} + ({ex})*{coord}",
+                "z": f"{where.z} + ({ez})*{coord}"}
+        element.update(between=[end, n["body"]], direction=[ex, ez])
     return spec.extend(
-        coordinates=[coord],
-        bodies={body: {"mass": m, "position": coord}},
-        elements=[{"type": "spring_damper", "between": [at, body], "k": k_, "c": c_}],
+        coordinates={coord: {"units": "m"}} if spec.planar else [coord],
+        bodies={n["body"]: body},
+        elements=[element],
         parameters={
-            m: _param(mass_kg, 0.05, 60.0, "kg", f"attached mass at {at}"),
-            k_: _param(k, k / 25, k * 25, "N/m", f"attached-mass stiffness at {at}"),
-            c_: _param(c, 0.0, 20 * c + 100, "N s/m", f"attached-mass damping at {at}"),
+            n["m"]: _param(mass_kg, 0.05, 60.0, "kg", f"attached mass at {at}"),
+            n["k"]: _param(k, k / 25, k * 25, "N/m", f"attached-mass stiffness at {at}"),
+            n["c"]: _param(c, 0.0, 20 * c + 100, "N s/m", f"attached-mass damping at {at}"),
         })
 
 
 def link(spec: ModelSpec, at: str, to: str = "ground", k: float = 2000.0,
-         c: float = 200.0) -> ModelSpec:
-    """A spring-damper from body ``at`` to fixed ``ground`` (or the ``base``)."""
+         c: float = 200.0, point: str | None = None, direction=None) -> ModelSpec:
+    """A spring-damper from body ``at`` to fixed ``ground`` (or the ``base``).
+
+    Planar models: from ``point`` of body ``at`` (default the body's centre of mass)
+    along ``direction`` (default the excitation axis; x, z, an angle in rad from +x
+    towards +z, or [ex, ez]); with ``to=base`` the far end moves with the base. The
+    parameters are ``k_l_<at>``, ``c_l_<at>`` as in a chain; a second link at the same
+    body gets ``k_l_<at>_<point>_<to>_<direction>`` (e.g. ``k_l_trunk_base_x``).
+    """
     moving = [b for b, body in spec.bodies.items() if body.moves_with is None]
     if at not in moving:
         raise ModelError(f"effect link: at={at!r} is not a moving body of {spec.name}; use "
@@ -98,13 +195,23 @@ def link(spec: ModelSpec, at: str, to: str = "ground", k: float = 2000.0,
     if to not in ("ground", "base"):
         raise ModelError(f"effect link: to={to!r} must be ground or base")
     if spec.planar:
-        raise ModelError("effect link: only chain models are supported")
-    k_, c_ = f"k_l_{at}", f"c_l_{at}"
+        (ex, ez), label = _planar_direction(spec, direction, "link")
+        end = _planar_end(spec, at, point, "link")
+        element = {"between": [to, end], "direction": [ex, ez]}
+        tag = "_".join(filter(None, (point, to, label)))
+    else:
+        if point is not None or direction is not None:
+            raise ModelError(f"effect link: {spec.name} is a chain (one direction, bodies "
+                             "without points); omit point and direction")
+        element, tag = {"between": [at, to]}, to
+    n = _names(spec, {"name": "link_{}", "k": "k_l_{}", "c": "c_l_{}"}, at, tag, "link")
     return spec.extend(
-        elements=[{"type": "spring_damper", "name": f"link_{at}", "between": [at, to],
-                   "k": k_, "c": c_}],
-        parameters={k_: _param(k, 0.0, 200 * k, "N/m", f"link stiffness {at}-{to}"),
-                    c_: _param(c, 0.0, 200 * c, "N s/m", f"link damping {at}-{to}")})
+        elements=[{"type": "spring_damper", "name": n["name"], **element, "k": n["k"],
+                   "c": n["c"]}],
+        # a zero guess (a pure spring or damper) keeps room to fit: the chain's default
+        parameters={n["k"]: _param(k, 0.0, 200 * k or 4.0e5, "N/m",
+                                   f"link stiffness {at}-{to}"),
+                    n["c"]: _param(c, 0.0, 200 * c or 4.0e4, "N s/m", f"link damping {at}-{to}")})
 
 
 def rigid_mass(spec: ModelSpec, at: str = "base", mass_kg: float = 1.0) -> ModelSpec:
@@ -196,8 +303,8 @@ def delay(spec: ModelSpec, at: str, tau_s: float = 0.0) -> ModelSpec:
 EFFECTS = {e.name: e for e in (
     Effect("attached_mass", "a mass on a spring-damper: a seat or cushion resonance, an "
            "unmodelled body segment or a loose sensor mount", "bodies or base", attached_mass),
-    Effect("link", "a spring-damper to fixed ground: hands on a steering wheel or backrest "
-           "contact", "bodies", link),
+    Effect("link", "a spring-damper to fixed ground or the base: hands on a steering "
+           "wheel or backrest contact", "bodies (planar: a point of one)", link),
     Effect("rigid_mass", "mass moving with the base: an uncorrected force-plate or seat-frame "
            "mass", "base", rigid_mass),
     Effect("softening", "stiffness falling with vibration magnitude: soft-tissue "
