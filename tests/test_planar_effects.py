@@ -6,13 +6,19 @@ import math
 
 import numpy as np
 import pytest
+import yaml
 
+from conftest import write_config
+from seatfit import pipeline
+from seatfit.config import load_config
 from seatfit.diagnose.residuals import Failure
 from seatfit.diagnose.search import candidates
 from seatfit.effects import apply_effects
 from seatfit.errors import ConfigError
+from seatfit.io.store import transaction, write_tree
 from seatfit.models.mechanism import build
 from seatfit.models.spec import load_model
+from seatfit.spectral.frf import FRF
 
 # coordinates of vertical-7dof: x_h, z_h, th1, th2, th3, th4, th5
 
@@ -166,3 +172,59 @@ def test_candidates_on_a_planar_model_try_links_and_attached_masses_everywhere()
     assert {c.at for c in cands if c.name == "attached_mass"} == {"base", *bodies}
     for c in cands:                    # every candidate applies to the model
         apply_effects(spec, [c.effect])
+
+
+# -- diagnose on a synthetic 7-DOF study ---------------------------------------------------
+
+FREQ_7DOF = np.arange(2, 31) * 0.5            # 1..15 Hz, 29 lines (small: the test's runtime)
+ERROR = 0.01                                  # normalised random error of the synthetic FRFs
+TORSIONAL = dict(k1T=3500.0, k2T=3500.0, k3T=1500.0, k4T=1200.0,
+                 c1T=20.0, c2T=60.0, c3T=20.0, c4T=15.0)     # the catalog's values, fixed
+BACKREST = {"effect": "link", "at": "trunk", "to": "base", "direction": "x", "k": 1.0e4,
+            "c": 500.0}
+
+
+def test_diagnose_finds_a_backrest_link_at_the_trunk_of_the_7dof_model(study, tmp_path):
+    """One session of head, chest, thigh and leg transmissibilities made by vertical-7dof
+    with a fore-aft spring-damper between the trunk and the moving seat back (k 1e4 N/m,
+    c 500 N s/m: the responses change by up to 27, 16, 7 and 5 %), 1 % complex noise; the
+    joint torsional parameters are fixed (known) to keep the search small. diagnose names
+    the link at the trunk first, significant, with about the true stiffness, and the
+    config it writes holds the link to the base along x."""
+    path, config = study
+    outputs = ["head", "trunk", "thigh", "leg"]
+    config["sessions"] = [dict(config["sessions"][0], id="e1", magnitude=1.0)]
+    config["estimate"]["quantities"] = [{"name": n, "kind": "transmissibility",
+                                         "input": "seat_acc", "output": "torso_acc"}
+                                        for n in outputs]      # spectra written below
+    config["model"] = {"name": "vertical-7dof", "fixed": TORSIONAL}
+    config["fit"] = {"targets": outputs, "objective": "qe_complex", "optimizer": "gradient",
+                     "seed": 3, "per": "session"}
+    write_config(path, config)
+    base = load_model("vertical-7dof")
+    truth = apply_effects(base, [BACKREST])
+    H = build(truth).frf(FREQ_7DOF)
+    H0 = build(base).frf(FREQ_7DOF)
+    change = [np.max(np.abs(H[n] / H0[n] - 1)) for n in outputs]
+    assert 0.05 <= min(change) and max(change) <= 0.30, change
+    rng = np.random.default_rng(0)
+    cfg = load_config(path)
+    psd = np.full(len(FREQ_7DOF), 1.0 / (FREQ_7DOF[-1] - FREQ_7DOF[0]))
+    with transaction(cfg.output, study=cfg.study, config_text=cfg.text) as f:
+        group = f.create_group("spectra").create_group("e1")
+        for n in outputs:
+            noise = rng.standard_normal(FREQ_7DOF.size) + 1j * rng.standard_normal(FREQ_7DOF.size)
+            h = H[n] + ERROR * np.abs(H[n]) / np.sqrt(2) * noise
+            frf = FRF(FREQ_7DOF, h, "1", np.full(len(FREQ_7DOF), 0.99),
+                      np.full(len(FREQ_7DOF), ERROR), 20, psd)
+            write_tree(group.create_group(n), frf.to_tree())
+    pipeline.fit(path)
+    written = tmp_path / "suggested.yaml"
+    out = pipeline.diagnose(path, write_config=written)
+    top = out["suggestions"][0]
+    assert (top["effect"], top["at"]) == ("link", "trunk"), out["suggestions"][:3]
+    assert top["significant"] and top["delta_bic"] < -10
+    assert top["params"]["k_l_trunk"] == pytest.approx(BACKREST["k"], rel=0.15)
+    (entry,) = yaml.safe_load(written.read_text())["model"]["effects"]
+    assert {k: entry[k] for k in ("effect", "at", "to", "direction")} == {
+        "effect": "link", "at": "trunk", "to": "base", "direction": "x"}

@@ -113,9 +113,9 @@ def _names(spec: ModelSpec, patterns: dict[str, str], at: str, tag: str, effect:
         names = {key: pattern.format(place) for key, pattern in patterns.items()}
         if not taken & set(names.values()):
             return names
+    clash = ", ".join(sorted(taken & set(names.values())))
     raise ModelError(f"effect {effect}: {spec.name} already has it at {at}"
-                     f"{f' ({tag})' if tag else ''}; {', '.join(sorted(taken & set(names.values())))} "
-                     f"exist")
+                     f"{f' ({tag})' if tag else ''}: {clash} exist")
 
 
 def attached_mass(spec: ModelSpec, at: str = "base", f0_hz: float = 8.0,
