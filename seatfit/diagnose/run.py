@@ -70,7 +70,8 @@ class Diagnosis:
                          "refits": self.refits, "note": self.baseline_note},
             "failures": [f.as_json() for f in self.failures],
             "suggestions": [{
-                "effect": c.name, "at": c.at,
+                "effect": c.name, "at": c.at, "to": c.effect.get("to"),
+                "direction": c.effect.get("direction"),
                 "params": {k: float(v) for k, v in c.params.items()},
                 "value_before": c.value_before, "value_after": c.value_after,
                 "reduction": 1.0 - c.value_after / c.value_before if c.value_before > 0 else 0.0,
