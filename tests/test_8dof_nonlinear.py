@@ -276,3 +276,25 @@ def test_a_singular_set_in_a_batch_is_nan_and_the_others_are_solved_as_alone():
         np.testing.assert_allclose(out[i], alone, rtol=1e-12, atol=0)
     H = model.evaluator(f, ["apparent_mass"], singular="nan")(out)["apparent_mass"]
     assert np.isnan(H[1]).all() and np.isfinite(H[[0, 2]]).all()
+
+
+def test_a_softening_spring_with_k0_at_zero_stays_at_zero():
+    """k0 = 0 (a fit's trial point at the lower bound): k_eq = 0 exactly, the set's
+    response is that of the model without the spring, and no NaN is made (found by the
+    diagnose benchmark: the bootstrap's refit of a softening candidate failed on it)."""
+    from seatfit.effects import apply_effects
+    from seatfit.models.spec import load_model
+
+    spec = apply_effects(load_model("lateral-3dof-B"),
+                         [{"effect": "softening", "at": "k3", "kn": 2.0e5}])
+    model = build(spec)
+    f = np.arange(2, 81) * 0.125
+    psd = np.full(f.size, 1.0 / (f[-1] - f[0]))
+    P = model.defaults.copy()
+    P[model.param_names.index("k3")] = 0.0
+    out = equivalent_parameters(model, P[None, :], f, psd, softening_elements(model))[0]
+    assert out[model.param_names.index("k3")] == 0.0
+    linear = P.copy()
+    linear[model.param_names.index("kn_k3")] = 0.0
+    np.testing.assert_allclose(model.frf(f, out)["apparent_mass"],
+                               model.frf(f, linear)["apparent_mass"], rtol=1e-12)

@@ -274,8 +274,10 @@ def equivalent_parameters(model, P: np.ndarray, freq_hz: np.ndarray, input_psd: 
         # a set that is singular at these stiffnesses stays there (its response is NaN,
         # as the fit's evaluator gives it): one such set in a batch must not fail the others
         singular = ~np.isfinite(sigma).all(axis=1)
-        g = np.maximum(equivalent_stiffness(k0, kn, np.where(singular[:, None], 0.0, sigma)),
-                       K_FLOOR * k0) / k0
+        k_eq = np.maximum(equivalent_stiffness(k0, kn, np.where(singular[:, None], 0.0, sigma)),
+                          K_FLOOR * k0)
+        # a spring with k0 = 0 (at its lower bound) stays at zero whatever x is
+        g = np.divide(k_eq, k0, out=np.ones_like(k0), where=k0 > 0)
         g[singular] = x[singular]
         if np.max(np.abs(g - x)) < rtol:
             break
