@@ -217,10 +217,11 @@ def test_a_force_channel_skew_is_recovered_by_the_delay_at_the_force_channel(stu
     (fit,) = fitted(path, spectra, "seat_force")
     tau = fit.params["tau_seat_force"].value
     assert tau == pytest.approx(TAU, rel=0.05)
-    # the output-level delay is the wrong model: a worse fit with a delay 3x too long
-    # (here 12.6 ms, objective 0.79 against 0.33, 5.3 without any delay)
+    # the output-level delay is the wrong model: with a delay over twice too long it
+    # misses the data beyond their random error, where the channel's delay reaches them
     (out,) = fitted(path, spectra, "apparent_mass")
-    assert out.value > 2 * fit.value
+    assert fit.verdict.noise_floor == "reached"
+    assert out.verdict.noise_floor == "not reached"
     assert out.params["tau_apparent_mass"].value > 2 * TAU
 
 

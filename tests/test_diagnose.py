@@ -88,16 +88,7 @@ CASES = {
 }
 
 
-# attached_mass at base: from the truth's start the candidate reaches dBIC -1297, but
-# diagnose's starts (baseline values + failure guesses) all end near 36 kg with its
-# damping at the top of its range (dBIC -898), marked implausible; the next candidate,
-# attached_mass at m2 (5.6 kg at 5.3 Hz), is then ranked first. A search failure, open.
-SEARCH_MISSES = {"attached_mass"}
-
-
-@pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.xfail(
-    strict=True, reason="diagnose's search misses the truth's basin")) if c in SEARCH_MISSES
-    else c for c in sorted(CASES)])
+@pytest.mark.parametrize("case", sorted(CASES))
 def test_each_effect_is_diagnosed_first_from_data_that_hold_it(study, case):
     effect, kn, expected = CASES[case]
     fixed = {"m_f": 12.9} if case == "rigid_mass" else None

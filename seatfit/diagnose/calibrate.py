@@ -33,7 +33,11 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy import linalg, signal, stats
 
+from ..effects import apply_effects
+from ..fit.metrics import SIGNIFICANT_DBIC
+from ..models.mechanism import build
 from ..spectral.independence import bin_correlation
+from .search import refit, score_fits
 
 MIN_REPLICATES = 3             # replicates drawn before a decision may be settled
 REPLICATES = 8                 # at most
@@ -104,3 +108,36 @@ def settled(threshold: float, se: float, delta_bics: list[float]) -> bool:
     """Whether more replicates could change a decision: every ΔBIC lies more than
     ``SETTLED_SE`` standard errors of the threshold away from it."""
     return all(abs(d - threshold) > SETTLED_SE * se for d in delta_bics)
+
+
+def calibrate(ctx, passing: list) -> Calibration:
+    """The significance threshold from a parametric bootstrap of the baseline (module
+    docstring; ``ctx`` the diagnosis's context in :mod:`.run`): each replicate drawn from the chi-square baseline (the joint one
+    for joint candidates), the baseline and ``passing`` refitted from where they stood."""
+    window, overlap = ctx.cfg.estimate.window, ctx.cfg.estimate.overlap
+    null = []
+    for r in range(REPLICATES):
+        rng = np.random.default_rng(np.random.SeedSequence(ctx.seed, spawn_key=(7, r)))
+        best = math.inf
+        for joint in (False, True):
+            group = [c for c in passing if c.joint == joint]
+            if not group:
+                continue
+            ref_pairs = ctx.joint_pairs if joint else ctx.reference_pairs
+            per = "joint" if joint else ctx.per
+            rep = replicate(ctx.spectra, ref_pairs, rng, window, overlap)
+            base = score_fits(refit(ctx.cfg, rep, ctx.model,
+                                    {f.unit: f.values for _, f in ref_pairs},
+                                    per=per, seed=ctx.seed, chi2=True))
+            for c in group:
+                model_c = build(apply_effects(ctx.spec, [c.effect]))
+                s = score_fits(refit(ctx.cfg, rep, model_c,
+                                     {f.unit: f.values for _, f in c.pairs},
+                                     per=per, seed=ctx.seed, chi2=True))
+                best = min(best, s.bic - base.bic)
+        null.append(float(best))
+        threshold, se = threshold_from(null, SIGNIFICANT_DBIC)
+        if len(null) >= MIN_REPLICATES and settled(threshold, se,
+                                                   [c.delta_bic for c in passing]):
+            break
+    return Calibration(len(null), threshold, null, len(passing))

@@ -14,7 +14,6 @@ is stored.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -27,14 +26,13 @@ from ..fit.runner import run_fit
 from ..fit.verdict import scaled_residuals
 from ..models.mechanism import build
 from ..models.spec import load_model
-from .calibrate import (MIN_REPLICATES, REPLICATES, Calibration, replicate, settled,
-                        threshold_from)
+from .calibrate import Calibration, calibrate
 from .judge import MIN_EFFECT_SIGMA, ambiguity, effect_size, implausible
 from .residuals import Failure, find_failures
 from ..fit.metrics import SIGNIFICANT_DBIC
 from ..config import DEFAULT_OPTIMIZER
 from .search import (Candidate, Score, candidates, clipped_start,
-                     config_entry, mean_values, refit, score,
+                     config_entry, fit_values, mean_values, refit, score_fits,
                      SEARCH_OBJECTIVE, softening_guess, trends, variants)
 
 EXPLORE = 2      # candidates refitted from many starts after the first ranking
@@ -97,15 +95,6 @@ def baseline_per(fits: list[FitRecord]) -> str:
     if all(u.startswith("mean-") for u in units):
         return "mean"
     return "session"
-
-
-def _values(problem, fit: FitRecord) -> np.ndarray:
-    return np.array([fit.params[n].value for n in problem.names])
-
-
-def _score(pairs) -> Score:
-    """Chi-square score of [(problem, FitRecord)] (value: the fits' objective sum)."""
-    return score([(p, _values(p, f), f.value) for p, f in pairs])
 
 
 def _identifiability(fits: list[FitRecord]) -> list[str]:
@@ -211,12 +200,12 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     baseline, refits = converged_baseline(cfg, spectra, model, baseline, per, seed)
     by_unit = {f.unit: f for f in baseline}
     # judged against random error plus the estimator's blurring of the baseline model
-    spectra = with_bias(spectra, [(p, _values(p, by_unit[u])) for u, p in
+    spectra = with_bias(spectra, [(p, fit_values(p, by_unit[u])) for u, p in
                                   plan(cfg, spectra, model, per=per)], cfg.estimate.window)
     units = plan(cfg, spectra, model, per=per)
     failures = []
     for unit, problem in units:
-        x = _values(problem, by_unit[unit])
+        x = fit_values(problem, by_unit[unit])
         for m, h in zip(problem.measured, problem.responses(x[None, :])):
             failures += find_failures(m.session, m.quantity, m.frf, h[0])
     freqs = np.concatenate([m.frf.freq_hz for _, p in units for m in p.measured])
@@ -225,7 +214,7 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
                    mean_values(baseline), baseline)
     fitted = {u: f.values for u, f in by_unit.items()}
     ref = refit(cfg, spectra, model, fitted, per=per, seed=seed, chi2=True)
-    ctx.reference, ctx.reference_fits = _score(ref), {f.unit: f for _, f in ref}
+    ctx.reference, ctx.reference_fits = score_fits(ref), {f.unit: f for _, f in ref}
     ctx.reference_pairs = ref
     stiffness_trends = trends(baseline, cfg.sessions) if per in ("session", "mean") else {}
     kinds = {q.name: q.kind for q in cfg.estimate.quantities}
@@ -254,7 +243,7 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
         cand.implausible = implausible(cand.name, cand.at, cand.fits, spec, ctx.base_start,
                                        ctx.band)
     passing = [c for c in cands if significant(c)]
-    calibration = _calibrate(ctx, passing) if passing else None
+    calibration = calibrate(ctx, passing) if passing else None
     threshold = calibration.threshold if calibration else SIGNIFICANT_DBIC
     # an implausible effect is never ranked first, whatever its BIC
     ranked = sorted(cands, key=lambda c: (c.implausible is not None, c.delta_bic))
@@ -269,37 +258,6 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
                      calibration)
 
 
-def _calibrate(ctx: _Context, passing: list[Candidate]) -> Calibration:
-    """The significance threshold from a parametric bootstrap of the baseline
-    (:mod:`.calibrate`): each replicate drawn from the chi-square baseline (the joint one
-    for joint candidates), the baseline and ``passing`` refitted from where they stood."""
-    window, overlap = ctx.cfg.estimate.window, ctx.cfg.estimate.overlap
-    null = []
-    for r in range(REPLICATES):
-        rng = np.random.default_rng(np.random.SeedSequence(ctx.seed, spawn_key=(7, r)))
-        best = math.inf
-        for joint in (False, True):
-            group = [c for c in passing if c.joint == joint]
-            if not group:
-                continue
-            ref_pairs = ctx.joint_pairs if joint else ctx.reference_pairs
-            per = "joint" if joint else ctx.per
-            rep = replicate(ctx.spectra, ref_pairs, rng, window, overlap)
-            base = _score(refit(ctx.cfg, rep, ctx.model, {f.unit: f.values for _, f in ref_pairs},
-                                per=per, seed=ctx.seed, chi2=True))
-            for c in group:
-                model_c = build(apply_effects(ctx.spec, [c.effect]))
-                s = _score(refit(ctx.cfg, rep, model_c, {f.unit: f.values for _, f in c.pairs},
-                                 per=per, seed=ctx.seed, chi2=True))
-                best = min(best, s.bic - base.bic)
-        null.append(float(best))
-        threshold, se = threshold_from(null, SIGNIFICANT_DBIC)
-        if len(null) >= MIN_REPLICATES and settled(threshold, se,
-                                                   [c.delta_bic for c in passing]):
-            break
-    return Calibration(len(null), threshold, null, len(passing))
-
-
 def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
     """Fit a candidate by chi-square (keeping a better earlier fit) and score it."""
     spec_c = apply_effects(ctx.spec, [cand.effect])
@@ -308,7 +266,7 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
         if ctx.joint_ref is None:
             ref = refit(ctx.cfg, ctx.spectra, ctx.model, {"*": ctx.base_start}, per="joint",
                         seed=ctx.seed, chi2=True)
-            ctx.joint_ref, ctx.joint_pairs = _score(ref), ref
+            ctx.joint_ref, ctx.joint_pairs = score_fits(ref), ref
             (_, polished), = refit(ctx.cfg, ctx.spectra, ctx.model,
                                    {"*": ref[0][1].values},
                                    per="joint", seed=ctx.seed)
@@ -327,7 +285,7 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
         pairs = [(p, f) if not _preferred(ctx, cand, old[f.unit][1], f) else old[f.unit]
                  for p, f in pairs]
     cand.pairs = pairs
-    s = _score(pairs)
+    s = score_fits(pairs)
     cand.delta_bic = s.bic - reference.bic
     cand.value_before = value_before
     added = [n for n in model_c.param_names if n not in ctx.model.param_names]
@@ -378,21 +336,15 @@ def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool) ->
             if best is None or _preferred(ctx, cand, fit, best[1]):
                 best = (problem, fit)
         if explore:         # and the default global strategy over the candidate's box
-            (_, wide), = plan(ctx.cfg, ctx.spectra, model_c, per=ctx.per,
-                              sessions=_unit_sessions(ctx, unit), starts={"*": starts[0]},
-                              objective=SEARCH_OBJECTIVE, weights="inverse_variance")
+            wide = dict(plan(ctx.cfg, ctx.spectra, model_c, per=ctx.per,
+                             starts={unit: starts[0]}, objective=SEARCH_OBJECTIVE,
+                             weights="inverse_variance"))[unit]
             fit = run_fit(wide, optimizer=DEFAULT_OPTIMIZER, options={}, seed=ctx.seed,
                           rng=rng, unit=unit)
             if _preferred(ctx, cand, fit, best[1]):
                 best = (problem, fit)
         out.append(best)
     return out
-
-
-def _unit_sessions(ctx: _Context, unit: str) -> list:
-    """The config sessions a unit fits (its reference fit's sessions)."""
-    ids = set(ctx.reference_fits[unit].sessions)
-    return [s for s in ctx.cfg.sessions if s.id in ids]
 
 
 def _polish(ctx: _Context, cand: Candidate) -> None:

@@ -80,6 +80,16 @@ class Candidate:
         return str(self.effect.get("at", "base"))
 
 
+def fit_values(problem, fit: FitRecord) -> np.ndarray:
+    """A fit's values of ``problem``'s varying parameters, in its order."""
+    return np.array([fit.params[n].value for n in problem.names])
+
+
+def score_fits(pairs) -> Score:
+    """Chi-square score of [(problem, FitRecord)] (value: the fits' objective sum)."""
+    return score([(p, fit_values(p, f), f.value) for p, f in pairs])
+
+
 def score(pairs) -> Score:
     """Score of a set of fitted units: [(problem, x, objective value)]."""
     parts = [scaled_residuals(p, x) for p, x, _ in pairs]
