@@ -16,7 +16,8 @@ the config's defaults (`multistart`, per session) and diagnosed, exactly as a us
   sessions (a joint fit) can find it;
 * time per study and candidate fits.
 
-Run: python benchmarks/bench_diagnose_random.py [--studies 12] [--seed 0] [--out JSON]
+Run: python benchmarks/bench_diagnose_random.py [--family lateral|foreaft] [--studies 12]
+     [--seed 0] [--out JSON]
 The issue's target: >= 60 studies; right effect and place in >= 90 %, key parameter
 within 15 %; controls clean in >= 95 %.
 """
@@ -36,7 +37,9 @@ import yaml
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from diagnose_problems import KINDS, MAGNITUDES, DiagnoseStudy, draw  # noqa: E402
+from diagnose_problems import (FAMILIES, KINDS, MAGNITUDES, DiagnoseStudy, draw,  # noqa: E402
+                               fixed_masses)
+from seatfit.models.spec import load_model                          # noqa: E402
 from seatfit import pipeline                                        # noqa: E402
 from seatfit.config import load_config                              # noqa: E402
 from seatfit.io.store import transaction, write_provenance          # noqa: E402
@@ -62,7 +65,8 @@ def write_study(study: DiagnoseStudy, folder: Path) -> Path:
                      "quantities": [{"name": "am", "kind": "apparent_mass",
                                      "force": "seat_force", "acceleration": "seat_acc",
                                      "plate_mass_kg": 0.0}]},
-        "model": {"name": "lateral-3dof-B", "fixed": {"m_f": float(study.truth["m_f"])}},
+        "model": {"name": study.model,
+                  "fixed": {m: float(study.truth[m]) for m in fixed_masses(load_model(study.model))}},
         "fit": {"targets": ["am"], "objective": "qe_complex", "seed": 3, "per": "session"},
     }
     path = folder / "study.yaml"
@@ -147,11 +151,12 @@ def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--studies", type=int, default=12)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--family", choices=sorted(FAMILIES), default="lateral")
     parser.add_argument("--out", type=Path, help="write every study's row as JSON")
     args = parser.parse_args(argv)
     rows = []
     for i in range(args.studies):
-        study = draw(args.seed, i)
+        study = draw(args.seed, i, args.family)
         row = run_one(study)
         rows.append(row)
         key = "" if row["key_error"] is None else f"  key off {100 * row['key_error']:.1f} %"

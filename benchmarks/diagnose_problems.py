@@ -1,13 +1,15 @@
 """Random diagnose studies for bench_diagnose_random.py: a random truth with one hidden
 physical effect, or none.
 
-One study of the lateral apparent-mass family, drawn from its own
-``numpy.random.SeedSequence`` (issue #19's benchmark; the other families come later):
+One study of an apparent-mass family (``FAMILIES``: lateral on lateral-3dof-B, fore-aft
+on foreaft-C), drawn from its own ``numpy.random.SeedSequence`` (issue #19's benchmark;
+vertical 7-DOF and impact families come later):
 
-* truth: lateral-3dof-B, every varying parameter as in the recovery benchmark
+* truth: the family's model, every varying parameter as in the recovery benchmark
   (:func:`recovery_problems.draw_truth`: log-uniform in the inner half of the bounds, a
-  seated adult's body mass, a damped lowest mode); the seat frame's mass ``m_f`` is
-  fixed at its truth in the config, as when the seat was weighed;
+  seated adult's body mass, a damped lowest mode); the masses moving with the base (a
+  seat frame: ``m_f``, fore-aft ``m1``) are fixed at their truth in the config, as when
+  the seat was weighed;
 * band 0.25 Hz .. f_hi, f_hi uniform in 10..30 Hz (df = 0.125 Hz); three sessions at
   0.3, 0.98 and 1.92 m/s² rms (flat input spectrum over the band);
 * hidden effect: none, or one drawn uniformly from the kinds below, its place uniformly
@@ -18,14 +20,14 @@ One study of the lateral apparent-mass family, drawn from its own
 
   ======================  ============================================================
   attached_mass at base,  f0 log-uniform in [2 f_lo, 0.8 f_hi] (f_lo = 1 Hz), mass
-  m1, m2, m3              2-15 % of the body mass, zeta 0.05-0.3
-  link at m1, m2, m3      to ground: k log-uniform 10-20 000 N/m, c 1-2 000 N s/m (a
+  every moving body       2-15 % of the body mass, zeta 0.05-0.3
+  link at a moving body   to ground: k log-uniform 10-20 000 N/m, c 1-2 000 N s/m (a
                           link stiffer than ~50 N/m changes the AM by more than 30 %
                           at 0.25 Hz: the visible-but-modest ones are soft)
   rigid_mass at base      +-1..8 kg
   delay at the AM         +-2..20 ms
-  hysteretic_damping      at k1, k2, k3: eta 0.05-0.4
-  softening               at k1, k2, k3: kn that lowers k by 5-30 % at the top
+  hysteretic_damping      at every stiffness: eta 0.05-0.4
+  softening               at every stiffness: kn that lowers k by 5-30 % at the top
                           magnitude by the linear response's stretch (each session's
                           k_eq then solved by statistical linearisation; no solution,
                           a collapsing spring, is drawn again)
@@ -53,21 +55,34 @@ from seatfit.fit.problem import parameter_set
 from seatfit.models.mechanism import build
 from seatfit.models.spec import load_model
 
-MODEL = "lateral-3dof-B"
+FAMILIES = {"lateral": "lateral-3dof-B", "foreaft": "foreaft-C"}   # apparent-mass chains
 MAGNITUDES = (0.3, 0.98, 1.92)
 VISIBLE = (0.05, 0.30)
 SIZE_DRAWS = 100            # sizes tried before the effect's kind and place are drawn again
 KINDS = ("none", "attached_mass", "link", "rigid_mass", "delay", "hysteretic_damping",
          "softening")
-PLACES = {"attached_mass": ("base", "m1", "m2", "m3"), "link": ("m1", "m2", "m3"),
-          "rigid_mass": ("base",), "delay": ("apparent_mass",),
-          "hysteretic_damping": ("k1", "k2", "k3"), "softening": ("k1", "k2", "k3")}
+
+
+def places(spec) -> dict[str, tuple[str, ...]]:
+    """Where each kind applies on a chain model: masses at the base and every moving
+    body, links at every moving body, loss and softening at every stiffness."""
+    moving = tuple(b for b, body in spec.bodies.items() if body.moves_with is None)
+    springs = tuple(e.key for e in spec.elements if e.k is not None)
+    return {"attached_mass": ("base", *moving), "link": moving, "rigid_mass": ("base",),
+            "delay": ("apparent_mass",), "hysteretic_damping": springs, "softening": springs}
+
+
+def fixed_masses(spec) -> tuple[str, ...]:
+    """The masses moving with the base (a seat frame): fixed at their truth in the
+    config, as when the seat was weighed (a rigid mass is otherwise unidentifiable)."""
+    return tuple(b.mass for b in spec.bodies.values() if b.moves_with is not None)
 KEY = {"attached_mass": "f0_hz", "link": "k", "rigid_mass": "mass_kg", "delay": "tau_s",
        "hysteretic_damping": "eta", "softening": "kn"}
 
 
 @dataclass
 class DiagnoseStudy:
+    model: str
     index: int
     truth: dict[str, float]
     f_hi: float
@@ -156,13 +171,15 @@ def _responses(kind, at, size, spec, full, freq) -> tuple[list[np.ndarray], dict
     return [H] * len(MAGNITUDES), entry
 
 
-def draw(seed: int, index: int) -> DiagnoseStudy:
-    """Study ``index`` (module docstring)."""
-    spec = load_model(MODEL)
+def draw(seed: int, index: int, family: str = "lateral") -> DiagnoseStudy:
+    """Study ``index`` of a family (module docstring)."""
+    name = FAMILIES[family]
+    spec = load_model(name)
     model = build(spec)
     params = parameter_set(model)
     lo, hi, log = truth_range(params.lower, params.upper)
-    rng = np.random.default_rng(problem_seed(seed, f"diagnose-{MODEL}", index))
+    rng = np.random.default_rng(problem_seed(seed, f"diagnose-{name}", index))
+    where = places(spec)
     f_hi = rng.uniform(*F_HI_HZ)
     noise = rng.uniform(*NOISE)
     freq = np.arange(round(F_LO_HZ / DF_HZ), int(f_hi / DF_HZ) + 1) * DF_HZ
@@ -171,13 +188,13 @@ def draw(seed: int, index: int) -> DiagnoseStudy:
         if physical(model, full, freq, ["apparent_mass"]):
             break
     else:
-        raise RuntimeError(f"{MODEL}: no physical truth in {MAX_DRAWS} draws")
+        raise RuntimeError(f"{name}: no physical truth in {MAX_DRAWS} draws")
     base = model.frf(freq, full, outputs=["apparent_mass"])["apparent_mass"]
     body = body_mass_kg(model, full)
     redraws = 0
     while True:
         kind = KINDS[rng.integers(len(KINDS))]
-        at = None if kind == "none" else PLACES[kind][rng.integers(len(PLACES[kind]))]
+        at = None if kind == "none" else where[kind][rng.integers(len(where[kind]))]
         for _ in range(SIZE_DRAWS):
             size = {} if kind == "none" else _size(kind, rng, body, f_hi)
             H, entry = _responses(kind, at, size, spec, full, freq)
@@ -195,4 +212,4 @@ def draw(seed: int, index: int) -> DiagnoseStudy:
     spectra = {f"e{i + 1}": replace(noisy_frf(h, freq, noise, "kg", rng), input_psd=psd)
                for i, (h, psd) in enumerate(zip(H, psds))}
     key = None if entry is None else entry["kn" if kind == "softening" else KEY[kind]]
-    return DiagnoseStudy(index, full, f_hi, noise, entry, key, change, spectra, redraws)
+    return DiagnoseStudy(name, index, full, f_hi, noise, entry, key, change, spectra, redraws)
