@@ -131,7 +131,7 @@ def test_json_output_has_exactly_the_documented_shape(study):
     order = [(s["implausible"] is not None, s["delta_bic"]) for s in out["suggestions"]]
     assert order == sorted(order)
     c = out["calibration"]                        # the delay is significant: calibrated
-    assert c["replicates"] == len(c["null_min_dbic"]) >= 3 and c["threshold"] <= -10
+    assert c["replicates"] == len(c["null_min_dbic"]) >= 2 and c["threshold"] <= -10
 
 
 def test_a_record_that_changes_halfway_is_flagged_non_stationary():

@@ -163,7 +163,7 @@ def diagnosis(out: dict, notes: dict) -> str:
             c = out["calibration"]
             lines.append(f"    significance: dBIC below {c['threshold']:.1f} (parametric "
                          f"bootstrap of the baseline, {c['replicates']} replicates: "
-                         f"false alarms under {100 * c['false_alarm_rate']:.0f} %)")
+                         f"threshold at the {100 * c['false_alarm_rate']:.0f} % false-alarm quantile)")
         top = out["suggestions"][0]
         params = ", ".join(f"{k} = {_g(v, 4)}" for k, v in top["params"].items())
         lines.append(f"    top: {top['effect']} at {top['at']}: {params}")

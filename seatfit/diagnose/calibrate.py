@@ -17,7 +17,7 @@ calibrated on data where nothing is missing:
    less strict than ``SIGNIFICANT_DBIC``. Replicates are drawn until every candidate's
    decision is settled (its ΔBIC more than ``SETTLED_SE`` standard errors of the
    threshold from it), from ``MIN_REPLICATES`` to ``REPLICATES``: a candidate that
-   lowers the BIC by thousands needs no more than three.
+   lowers the BIC by thousands needs no more than two.
 
 Only the candidates that pass the fixed bar are replicated: the threshold can only make
 the bar stricter, so it matters for them alone (the search over the others is not
@@ -39,7 +39,7 @@ from ..models.mechanism import build
 from ..spectral.independence import bin_correlation
 from .search import refit, score_fits
 
-MIN_REPLICATES = 3             # replicates drawn before a decision may be settled
+MIN_REPLICATES = 2             # replicates drawn before a decision may be settled
 REPLICATES = 8                 # at most
 SETTLED_SE = 3.0
 FALSE_ALARM_RATE = 0.05

@@ -292,15 +292,17 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
     cand.params = {n: float(np.mean([f.params[n].value for _, f in pairs])) for n in added}
 
 
+def _implausible(ctx: _Context, cand: Candidate, fit: FitRecord) -> bool:
+    return implausible(cand.name, cand.at, [fit], ctx.spec, ctx.base_start,
+                       ctx.band) is not None
+
+
 def _preferred(ctx: _Context, cand: Candidate, a: FitRecord, b: FitRecord) -> bool:
     """Whether fit ``a`` of a candidate is better than ``b``: a physical one (``judge``)
     before one that is not, then the lower chi-square. A search that lands an effect at
     the edge of its range or a 36 kg "attached mass" must not hide the physical fit of
     the same effect that another start found."""
-    def key(f):
-        return (implausible(cand.name, cand.at, [f], ctx.spec, ctx.base_start, ctx.band)
-                is not None, f.value)
-    return key(a) < key(b)
+    return ((_implausible(ctx, cand, a), a.value) < (_implausible(ctx, cand, b), b.value))
 
 
 def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool) -> list[tuple]:
@@ -308,10 +310,10 @@ def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool) ->
 
     The first start is the baseline's values (refitted by chi-square) with the failure's
     guess. With ``explore`` every variant of the guesses (:func:`variants`) is also
-    tried, from the baseline's values and from the model's own defaults, and the default
-    global strategy (multistart over the candidate's whole box) from the first start: a
-    baseline that absorbed the missing effect into its parameters can be a poor place to
-    start from.
+    tried, from the baseline's values and from the model's own defaults: a baseline that
+    absorbed the missing effect into its parameters can be a poor place to start from.
+    Where no start gives a physical fit (``judge.implausible``), the default global
+    strategy (multistart over the candidate's whole box) is run from the first start.
     """
     specs = [apply_effects(ctx.spec, [v]) for v in variants(cand, ctx.band, ctx.failures)]
     specs = specs if explore else specs[:1]
@@ -335,7 +337,8 @@ def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool) ->
                           seed=ctx.seed, rng=rng, unit=unit)
             if best is None or _preferred(ctx, cand, fit, best[1]):
                 best = (problem, fit)
-        if explore:         # and the default global strategy over the candidate's box
+        if explore and _implausible(ctx, cand, best[1]):
+            # no start gave a physical fit: the default global strategy over the box
             wide = dict(plan(ctx.cfg, ctx.spectra, model_c, per=ctx.per,
                              starts={unit: starts[0]}, objective=SEARCH_OBJECTIVE,
                              weights="inverse_variance"))[unit]
