@@ -1,7 +1,7 @@
 """Diagnose speed on the sample lateral study (6 sessions, lateral-3dof-B baseline).
 
-Counts the candidate fits (every fit the search, the polish and the hold-out check make)
-and times the whole diagnosis. Target: under 60 s on this 2-core machine.
+Counts the candidate fits (every fit the search, the polish, the hold-out check and the
+bootstrap calibration make) and times the whole diagnosis. Target: under 60 s on this 2-core machine.
 
 Run: python benchmarks/bench_diagnose.py
 """
@@ -49,6 +49,10 @@ def main():
           f"{len(out['suggestions'])} candidates, {len(out['failures'])} failure bands")
     print(f"top: {top['effect']} at {top['at']}, reduction {100 * top['reduction']:.0f} %, "
           f"dBIC {top['delta_bic']:.0f}, significant {top['significant']}")
+    c = out["calibration"]
+    if c:
+        print(f"calibration: {c['replicates']} bootstrap replicates of {c['candidates']} "
+              f"passing candidates, threshold dBIC {c['threshold']:.1f}")
 
 
 if __name__ == "__main__":
