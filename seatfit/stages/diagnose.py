@@ -112,15 +112,14 @@ def _diagnose_fits(cfg: StudyConfig, fit_id, store: Path, write_config, argv, pr
     result = run_diagnosis(fit_cfg, spectra, baseline, seed=cfg.fit.seed, progress=progress)
     stationarity = nonstationary(read_halves(store))
     out = result.as_json()
-    significant = [s for s, c in zip(out["suggestions"], result.suggestions) if s["significant"]]
+    # the candidates themselves (two planar links at one body share effect and place)
+    significant = [c for s, c in zip(out["suggestions"], result.suggestions) if s["significant"]]
     text = None
     if write_config is not None:
         if not significant:
             raise FitError("diagnose: no significant suggestion, so no config was written; "
                            "the model explains the data within their random error")
-        top = next(c for c in result.suggestions if c.name == significant[0]["effect"]
-                   and c.at == significant[0]["at"])
-        text = config_with_effect(cfg, config_entry(top), Path(write_config), store)
+        text = config_with_effect(cfg, config_entry(significant[0]), Path(write_config), store)
     runs = _run_labels(len(fits) + 1, len(result.new_fits), max(len(baseline), 1),
                        bool(result.refits))
     _store(cfg, store, {
