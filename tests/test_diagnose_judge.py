@@ -105,3 +105,28 @@ def test_the_bootstrap_threshold_is_the_normal_5_percent_quantile_and_never_laxe
     assert se == pytest.approx(sd * math.sqrt(1 / 3 + stats.norm.ppf(0.05) ** 2 / 4))
     assert settled(q, se, [q - 4 * se, q + 3.5 * se])
     assert not settled(q, se, [q - 2 * se])
+
+
+def test_bootstrap_replicates_carry_the_error_budget_and_the_line_correlation():
+    """Replicate noise around the baseline: sd e|H| in the real and the imaginary part,
+    and adjacent lines correlated as a Hann 50 % Welch estimate's are (0.458 for many
+    averages, :mod:`seatfit.spectral.independence`)."""
+    from seatfit.diagnose.calibrate import replicate
+    n = 4000
+    f = np.arange(1, n + 1) * 0.125
+    H = np.full(n, 40.0 + 30.0j)                      # |H| = 50
+    e = np.full(n, 0.02)
+    frf = FRF(f, H, "kg", np.ones(n), e, 200)
+
+    class Problem:
+        names = ("a",)
+        measured = (SimpleNamespace(session="s", quantity="am", frf=frf),)
+
+        def responses(self, X):
+            return [H[None, :]]
+    pairs = [(Problem(), SimpleNamespace(params={"a": Estimate("a", 0.0)}))]
+    out = replicate({"s": {"am": frf}}, pairs, np.random.default_rng(0), "hann", 0.5)
+    d = (out["s"]["am"].H - H) / (0.02 * 50.0)
+    for part in (d.real, d.imag):
+        assert np.std(part) == pytest.approx(1.0, abs=0.05)
+        assert np.corrcoef(part[:-1], part[1:])[0, 1] == pytest.approx(0.458, abs=0.04)

@@ -67,7 +67,10 @@ def _correlation_factor(n_lines: int, window: str, overlap: float, n_avg: int) -
     gamma = bin_correlation(w, int(round(overlap * WINDOW_SAMPLES)), max(int(n_avg), 1))
     column = np.zeros(n_lines)
     column[:min(n_lines, gamma.size)] = gamma[:n_lines]
-    return linalg.cholesky(linalg.toeplitz(column), lower=True)
+    try:
+        return linalg.cholesky(linalg.toeplitz(column), lower=True)
+    except linalg.LinAlgError:      # a truncated correlation that is not positive definite
+        return np.eye(n_lines)      # lines taken as independent (the BIC counts N_eff still)
 
 
 def replicate(spectra: dict, reference_pairs, rng: np.random.Generator, window: str,
