@@ -130,3 +130,26 @@ def test_bootstrap_replicates_carry_the_error_budget_and_the_line_correlation():
     for part in (d.real, d.imag):
         assert np.std(part) == pytest.approx(1.0, abs=0.05)
         assert np.corrcoef(part[:-1], part[1:])[0, 1] == pytest.approx(0.458, abs=0.04)
+
+
+def test_the_window_bias_of_a_baseline_with_a_channel_delay_is_that_of_its_model():
+    """A 10 ms force-channel delay is a smooth factor on the response: the window's
+    bias stays that of the undelayed model (it is not the delay's own phase change)."""
+    from seatfit.effects import apply_effects
+    from seatfit.fit.budget import resolution_bias
+    from seatfit.fit.problem import Channels, FitProblem, Measured, parameter_set
+    from seatfit.models.mechanism import build
+
+    f = np.arange(4, 81) * 0.125
+    frf = FRF(f, np.full(f.size, 50.0 + 0j), "kg", np.ones(f.size), np.full(f.size, 0.01), 40)
+    ch = Channels("apparent_mass", "seat_acc", "seat_force", 30.0)
+
+    def bias(effects):
+        model = build(apply_effects(SPEC, effects))
+        problem = FitProblem(model, parameter_set(model),
+                             [Measured("s", "am", "apparent_mass", frf, ch)], "qe_complex")
+        return resolution_bias(problem, problem.x0, "hann")[0]
+    plain = bias([])
+    delayed = bias([{"effect": "delay", "at": "seat_force", "tau_s": 0.01}])
+    np.testing.assert_allclose(delayed, plain, rtol=1e-12)
+    assert plain.max() > 0 and plain.max() < 0.05 * 50     # a blur, not the delay's change

@@ -22,19 +22,20 @@ from dataclasses import replace
 import numpy as np
 
 from ..spectral.frf import FRF
-from ..spectral.resolution import dense_grid, expected_estimate
+from ..spectral.resolution import at_lines, dense_grid, expected_estimate
 
 
 def resolution_bias(problem, x: np.ndarray, window: str) -> list[np.ndarray]:
     """|E[H1] - H| of the model at ``x`` on each target's lines (absolute, the FRF's
     units), for Welch estimates made with ``window``.
 
-    The model is evaluated over the spectral window around every line (at |f| (0 Hz just above), complex
-    conjugate for negative frequencies, as a real system's response is), its softening
-    springs linearised at the target's session level as in the fit.
+    The model is evaluated over the spectral window around every line (at |f|, 0 Hz just
+    above, complex conjugate for negative frequencies, as a real system's response is),
+    its softening springs linearised at the target's session level as in the fit. The
+    blurred and the sharp response both come from that one evaluation of the model
+    output (a channel delay, a smooth factor on it, is left out of both).
     """
     P = problem.model_params(np.atleast_2d(np.asarray(x, dtype=float)))
-    lines = problem.responses(np.atleast_2d(x))
     out = []
     for i, m in enumerate(problem.measured):
         freq, df = dense_grid(m.frf.freq_hz, window)
@@ -43,7 +44,8 @@ def resolution_bias(problem, x: np.ndarray, window: str) -> list[np.ndarray]:
         H = problem.session_frf(evaluate, P, i)[m.output][0]
         H = np.where(freq < 0, np.conj(H), H)
         with np.errstate(invalid="ignore"):
-            out.append(np.abs(expected_estimate(H, m.frf.freq_hz.size, window) - lines[i][0]))
+            n = m.frf.freq_hz.size
+            out.append(np.abs(expected_estimate(H, n, window) - at_lines(H, n, window)))
     return out
 
 

@@ -28,7 +28,7 @@ import functools
 import numpy as np
 from scipy import signal
 
-__all__ = ["spectral_window", "expected_estimate"]
+__all__ = ["spectral_window", "dense_grid", "expected_estimate", "at_lines"]
 
 SPAN_LINES = 4.0           # offsets over ±4 lines: Hann's main lobe (±2) and side lobes
 STEP_LINES = 0.125         # sampled every 1/8 line
@@ -66,3 +66,10 @@ def expected_estimate(H_dense: np.ndarray, n_freq: int, window: str) -> np.ndarr
     delta, k = spectral_window(window)
     H = np.asarray(H_dense).reshape(*np.shape(H_dense)[:-1], n_freq, delta.size)
     return H @ k
+
+
+def at_lines(H_dense: np.ndarray, n_freq: int, window: str) -> np.ndarray:
+    """The response at the lines themselves (offset 0) from :func:`dense_grid`'s."""
+    delta, _ = spectral_window(window)
+    H = np.asarray(H_dense).reshape(*np.shape(H_dense)[:-1], n_freq, delta.size)
+    return H[..., int(np.argmin(np.abs(delta)))]
