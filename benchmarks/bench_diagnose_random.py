@@ -39,6 +39,7 @@ sys.path.insert(0, str(HERE))
 
 from diagnose_problems import (FAMILIES, KINDS, MAGNITUDES, DiagnoseStudy, draw,  # noqa: E402
                                fixed_masses)
+from identifiable import oracle                                     # noqa: E402
 from seatfit.models.spec import load_model                          # noqa: E402
 from seatfit import pipeline                                        # noqa: E402
 from seatfit.config import load_config                              # noqa: E402
@@ -103,6 +104,7 @@ def run_one(study: DiagnoseStudy) -> dict:
         fits = pipeline.fit(path)
         out = pipeline.diagnose(path)
         wall = time.perf_counter() - t0
+        seen = oracle(load_config(path), study)
     # the baseline fits' verdicts: an effect the base model absorbs leaves nothing to find
     floor = sum(f["verdict"]["noise_floor"] == "reached" for f in fits)
     significant = [s for s in out["suggestions"] if s["significant"]]
@@ -116,6 +118,8 @@ def run_one(study: DiagnoseStudy) -> dict:
             "key_error": key_error(study, top) if right and study.effect else None,
             "delta_bic": None if top is None else top["delta_bic"],
             "candidates": len(out["suggestions"]), "baseline_at_floor": f"{floor}/{len(fits)}",
+            "identifiable": seen["identifiable"], "chi2_bias": seen["chi2_bias"],
+            "size_sigma": seen["size_sigma"], "shared": bool(top and top.get("shared")),
             "wall_s": wall}
 
 
@@ -137,6 +141,14 @@ def print_summary(rows: list[dict]) -> None:
         print(f"hidden effects: {len(right)} of {len(hidden)} named with their place "
               f"({100 * len(right) / len(hidden):.0f} %); key parameter within 15 %: "
               f"{len(within)} of {len(right)}")
+        seen = [r for r in hidden if r["identifiable"]]
+        if seen:
+            ok = [r for r in seen if r["right"]]
+            print(f"identifiable (identifiable.py: the truth's own effect would pass the "
+                  f"bar): {len(seen)} of {len(hidden)}; named with their place "
+                  f"{len(ok)} of {len(seen)} ({100 * len(ok) / len(seen):.0f} %); found in "
+                  f"the others: {sum(r['right'] for r in hidden if not r['identifiable'])} "
+                  f"of {len(hidden) - len(seen)}")
     if controls:
         alarms = [r for r in controls if r["found_kind"] != "none"]
         print(f"controls: {len(alarms)} of {len(controls)} with a significant suggestion "
@@ -161,7 +173,8 @@ def main(argv=None) -> None:
         rows.append(row)
         key = "" if row["key_error"] is None else f"  key off {100 * row['key_error']:.1f} %"
         print(f"{i:3d}  hidden {row['hidden']:<28} change {100 * row['change']:4.1f} %  "
-              f"baseline at floor {row['baseline_at_floor']}  found {row['found']:<28} "
+              f"baseline at floor {row['baseline_at_floor']}  "
+              f"{'identifiable' if row['identifiable'] else 'absorbed':<12}  found {row['found']:<28} "
               f"{'right' if row['right'] else 'WRONG'}{key}  {row['wall_s']:.0f} s", flush=True)
     print_summary(rows)
     if args.out:

@@ -92,6 +92,7 @@ class DiagnoseStudy:
     change: float                          # largest relative change of the AM in band
     spectra: dict = field(repr=False)      # {session: FRF}
     redraws: int = 0
+    clean: dict = field(default_factory=dict, repr=False)   # {session: H without noise}
 
     @property
     def hidden(self) -> str:
@@ -212,4 +213,5 @@ def draw(seed: int, index: int, family: str = "lateral") -> DiagnoseStudy:
     spectra = {f"e{i + 1}": replace(noisy_frf(h, freq, noise, "kg", rng), input_psd=psd)
                for i, (h, psd) in enumerate(zip(H, psds))}
     key = None if entry is None else entry["kn" if kind == "softening" else KEY[kind]]
-    return DiagnoseStudy(name, index, full, f_hi, noise, entry, key, change, spectra, redraws)
+    return DiagnoseStudy(name, index, full, f_hi, noise, entry, key, change, spectra, redraws,
+                         dict(zip(spectra, H)))

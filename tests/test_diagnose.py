@@ -123,7 +123,7 @@ def test_json_output_has_exactly_the_documented_shape(study):
         assert len(f["band_hz"]) == 2 and f["band_hz"][0] <= f["band_hz"][1]
     for s in out["suggestions"]:
         assert set(s) == {"effect", "at", "to", "direction", "params", "value_before", "value_after", "reduction",
-                          "delta_bic", "effect_size_sigma", "implausible", "ambiguous",
+                          "delta_bic", "effect_size_sigma", "implausible", "ambiguous", "shared",
                           "significant"}
         assert isinstance(s["significant"], bool) and isinstance(s["params"], dict)
         assert not (s["significant"] and s["implausible"])

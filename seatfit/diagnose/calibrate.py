@@ -11,7 +11,8 @@ calibrated on data where nothing is missing:
    adjacent lines of the study's window, overlap and averages
    (:func:`seatfit.spectral.independence.bin_correlation`);
 2. on each replicate the baseline and the candidates are refitted by chi-square, warm
-   started where they stood on the real data, and the lowest ΔBIC is kept;
+   started where they stood on the real data (a candidate kept shared across sessions is
+   searched both ways again, per session and shared), and the lowest ΔBIC is kept;
 3. the threshold is the 5 % quantile of those lowest ΔBICs, from their mean and
    standard deviation (a normal approximation: a few replicates then suffice), and never
    less strict than ``SIGNIFICANT_DBIC``. Replicates are drawn until every candidate's
@@ -37,7 +38,8 @@ from ..effects import apply_effects
 from ..fit.metrics import SIGNIFICANT_DBIC
 from ..models.mechanism import build
 from ..spectral.independence import bin_correlation
-from .search import refit, score_fits
+from .search import SEARCH_OBJECTIVE, refit, score_fits
+from .shared import fit_shared
 
 MIN_REPLICATES = 2             # replicates drawn before a decision may be settled
 REPLICATES = 8                 # at most
@@ -134,10 +136,16 @@ def calibrate(ctx, passing: list) -> Calibration:
                                     per=per, seed=ctx.seed, chi2=True))
             for c in group:
                 model_c = build(apply_effects(ctx.spec, [c.effect]))
-                s = score_fits(refit(ctx.cfg, rep, model_c,
-                                     {f.unit: f.values for _, f in c.pairs},
-                                     per=per, seed=ctx.seed, chi2=True))
-                best = min(best, s.bic - base.bic)
+                own = refit(ctx.cfg, rep, model_c, {f.unit: f.values for _, f in c.pairs},
+                            per=per, seed=ctx.seed, chi2=True)
+                bic = score_fits(own).bic
+                if c.shared:            # searched both ways, as on the data
+                    pairs, values, _ = fit_shared(
+                        ctx.cfg, rep, model_c, {f.unit: f.values for _, f in own},
+                        list(c.shared), per=per, seed=ctx.seed, objective=SEARCH_OBJECTIVE,
+                        weights="inverse_variance")
+                    bic = min(bic, score_fits(pairs, len(values)).bic)
+                best = min(best, bic - base.bic)
         null.append(float(best))
         threshold, se = threshold_from(null, SIGNIFICANT_DBIC)
         if len(null) >= MIN_REPLICATES and settled(threshold, se,

@@ -24,6 +24,8 @@ import math
 
 import numpy as np
 
+from ..fit.metrics import at_bound
+
 MIN_BAND_INDEPENDENT = 5       # independent lines a change must cover to matter
 MIN_EFFECT_SIGMA = 1.0         # ... with this rms change in units of the error budget
 AMBIGUOUS_DBIC = 6.0           # "strong" evidence on Kass & Raftery's scale (2 ln B > 6)
@@ -42,14 +44,20 @@ def effect_size(base_pairs, cand_pairs) -> float:
         for m, b, c in zip(pb.measured, hb, hc):
             if m.frf.random_error is None:
                 continue
-            sigma = np.asarray(m.frf.random_error) * np.abs(m.frf.H)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                z2 = np.nan_to_num(np.abs(c[0] - b[0]) ** 2 / sigma ** 2, nan=0.0, posinf=0.0)
-            fraction = m.frf.independent_fraction or 1.0
-            width = min(z2.size, max(1, math.ceil(MIN_BAND_INDEPENDENT / fraction)))
-            run = np.convolve(z2, np.ones(width) / width, mode="valid")
-            best = max(best, float(np.sqrt(run.max())) if run.size else 0.0)
+            best = max(best, band_size(c[0] - b[0], m.frf))
     return best
+
+
+def band_size(change: np.ndarray, frf) -> float:
+    """The largest rms of ``|change| / sigma`` over ``MIN_BAND_INDEPENDENT`` independent
+    lines of the measurement ``frf`` (sigma: its random error times |H|)."""
+    sigma = np.asarray(frf.random_error) * np.abs(frf.H)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z2 = np.nan_to_num(np.abs(change) ** 2 / sigma ** 2, nan=0.0, posinf=0.0)
+    fraction = frf.independent_fraction or 1.0
+    width = min(z2.size, max(1, math.ceil(MIN_BAND_INDEPENDENT / fraction)))
+    run = np.convolve(z2, np.ones(width) / width, mode="valid")
+    return float(np.sqrt(run.max())) if run.size else 0.0
 
 
 def _body_mass(spec, values: dict) -> float:
@@ -79,10 +87,23 @@ def implausible(name: str, at: str, fits, spec, baseline_values: dict,
         for n, e in fit.params.items():
             if n in baseline_values or not e.vary or not e.at_bound:
                 continue                # the base model's own, fixed, or inside its range
-            if e.lo == 0 and abs(e.value) <= abs(e.hi - e.value):
-                continue                # a null term: judged by the effect's size
-            return f"{n} is at a bound of its range ({e.value:.4g} in [{e.lo:.4g}, {e.hi:.4g}])"
+            if not _null_term(e.value, e.lo, e.hi):
+                return (f"{n} is at a bound of its range ({e.value:.4g} in "
+                        f"[{e.lo:.4g}, {e.hi:.4g}])")
     return None
+
+
+def _null_term(value: float, lo: float, hi: float) -> bool:
+    """A parameter at a lower bound of 0 is a null term (no spring, no damper), judged
+    by the effect's size, not by the bound."""
+    return lo == 0 and abs(value) <= abs(hi - value)
+
+
+def at_edge(value: float, lo: float, hi: float) -> bool:
+    """Whether an added parameter sits on a bound of its range other than a null 0
+    (``metrics.at_bound``'s tolerance): implausible, as for a fit's own flag."""
+    on = bool(at_bound(np.array([value]), np.array([lo]), np.array([hi]))[0])
+    return on and not _null_term(value, lo, hi)
 
 
 def _separates(a, b, band_hz) -> str:

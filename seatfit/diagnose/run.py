@@ -29,11 +29,13 @@ from ..models.spec import load_model
 from .calibrate import Calibration, calibrate
 from .judge import MIN_EFFECT_SIGMA, ambiguity, effect_size, implausible
 from .residuals import Failure, find_failures
+from .shared import fit_shared, fixed_cfg, worth_sharing
 from ..fit.metrics import SIGNIFICANT_DBIC
 from ..config import DEFAULT_OPTIMIZER
 from .search import (Candidate, Score, candidates, clipped_start,
                      config_entry, fit_values, mean_values, refit, score_fits,
-                     SEARCH_OBJECTIVE, softening_guess, trends, variants)
+                     SEARCH_OBJECTIVE, softening_guess, softening_starts, trends,
+                     variants)
 
 EXPLORE = 2      # candidates refitted from many starts after the first ranking
 
@@ -75,6 +77,7 @@ class Diagnosis:
                 "reduction": 1.0 - c.value_after / c.value_before if c.value_before > 0 else 0.0,
                 "delta_bic": c.delta_bic, "effect_size_sigma": c.effect_size,
                 "implausible": c.implausible, "ambiguous": c.ambiguous,
+                "shared": bool(c.shared),
                 "significant": significant(c, self.threshold)}
                 for c in self.suggestions],
             "calibration": self.calibration.as_json() if self.calibration else None,
@@ -222,7 +225,7 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     n_magnitudes = len({s.magnitude for s in cfg.sessions if s.magnitude is not None})
     channels = {m.quantity: m.channels for m in units[0][1].measured}
     cands = candidates(spec, failures, kinds, outputs, stiffness_trends, channels,
-                       n_magnitudes)
+                       n_magnitudes, ctx.band)
     # stage 1: every candidate from its first guess; stage 2: explore the best few
     for i, cand in enumerate(cands):
         if progress:
@@ -230,6 +233,8 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
         _search(ctx, cand, explore=False)
     for cand in [c for c in sorted(cands, key=lambda c: c.delta_bic) if not c.joint][:EXPLORE]:
         _search(ctx, cand, explore=True)
+    for cand in cands:
+        _share(ctx, cand)
     holdout = _HoldOut(cfg, spectra, seed)
     for i, cand in enumerate(cands):
         _polish(ctx, cand)
@@ -271,10 +276,14 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
                                    {"*": ref[0][1].values},
                                    per="joint", seed=ctx.seed)
             ctx.joint_value = polished.value
-        guess = softening_guess(model_c, spec_c, cand.at, ctx.baseline,
-                                [p for _, p in plan(ctx.cfg, ctx.spectra, model_c,
-                                                    per="session")], ctx.cfg.sessions) or {}
-        pairs = refit(ctx.cfg, ctx.spectra, model_c, {"*": {**ctx.base_start, **guess}},
+        sessions = [p for _, p in plan(ctx.cfg, ctx.spectra, model_c, per="session")]
+        guess = softening_guess(model_c, spec_c, cand.at, ctx.baseline, sessions,
+                                ctx.cfg.sessions) or {}
+        joint_base = ctx.joint_pairs[0][1].values
+        starts = [{**ctx.base_start, **guess},
+                  *({**joint_base, **s} for s in softening_starts(
+                      model_c, spec_c, cand.at, joint_base, sessions))]
+        pairs = refit(ctx.cfg, ctx.spectra, model_c, {"*": _best_start(ctx, model_c, starts)},
                       per="joint", seed=ctx.seed, chi2=True)
         reference, value_before = ctx.joint_ref, ctx.joint_value
     else:
@@ -290,6 +299,36 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
     cand.value_before = value_before
     added = [n for n in model_c.param_names if n not in ctx.model.param_names]
     cand.params = {n: float(np.mean([f.params[n].value for _, f in pairs])) for n in added}
+
+
+def _share(ctx: _Context, cand: Candidate) -> None:
+    """Refit a per-session candidate with its effect shared by every session
+    (:mod:`.shared`) where that could make it significant, and keep it if its BIC is
+    lower (and no shared value sits on a bound of its range)."""
+    if cand.joint or ctx.per != "session" or len(cand.pairs) < 2:
+        return
+    added = [n for n in cand.pairs[0][0].names if n not in ctx.model.param_names]
+    if not worth_sharing(cand.delta_bic, len(cand.pairs), len(added), ctx.reference.n_eff,
+                         SIGNIFICANT_DBIC):
+        return
+    model_c = build(apply_effects(ctx.spec, [cand.effect]))
+    pairs, values, edges = fit_shared(ctx.cfg, ctx.spectra, model_c,
+                                      {f.unit: f.values for _, f in cand.pairs}, added,
+                                      per=ctx.per, seed=ctx.seed, objective=SEARCH_OBJECTIVE,
+                                      weights="inverse_variance")
+    delta = score_fits(pairs, len(values)).bic - ctx.reference.bic
+    if edges == 0 and delta < cand.delta_bic:
+        cand.pairs, cand.shared, cand.delta_bic, cand.params = pairs, values, delta, values
+
+
+def _best_start(ctx: _Context, model_c, starts: list[dict]) -> dict:
+    """The start of a joint fit with the lowest chi-square (one batched evaluation)."""
+    (_, problem), = plan(ctx.cfg, ctx.spectra, model_c, per="joint",
+                         objective=SEARCH_OBJECTIVE, weights="inverse_variance")
+    starts = [clipped_start(model_c, s) for s in starts]
+    X = np.array([[s.get(n, x) for n, x in zip(problem.names, problem.x0)] for s in starts])
+    X = np.clip(X, problem.lower, problem.upper)
+    return starts[int(np.argmin(problem.objective(X)))]
 
 
 def _implausible(ctx: _Context, cand: Candidate, fit: FitRecord) -> bool:
@@ -356,7 +395,8 @@ def _polish(ctx: _Context, cand: Candidate) -> None:
     starts = {f.unit: f.values for _, f in cand.pairs}
     per = "joint" if cand.joint else ctx.per
     effects = (*ctx.base_effects, cand.effect)
-    fits = [f for _, f in refit(ctx.cfg, ctx.spectra, model_c, starts, per=per,
+    cfg = fixed_cfg(ctx.cfg, cand.shared) if cand.shared else ctx.cfg
+    fits = [f for _, f in refit(cfg, ctx.spectra, model_c, starts, per=per,
                                 seed=ctx.seed, effects=effects)]
     cand.fits = fits
     cand.value_after = float(sum(f.value for f in fits))

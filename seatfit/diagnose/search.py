@@ -16,6 +16,10 @@ held-out one without refitting. A suggestion is ``significant`` when its BIC fal
 more than 10 and (where it can be checked) the held-out error falls for every held-out
 magnitude.
 
+A per-session candidate that could pay for itself only once (its parameters counted once,
+not per session) is also fitted with its parameters shared by every session
+(:mod:`.shared`), and the lower BIC of the two is kept.
+
 ``softening`` explains a trend across magnitudes, which per-session fits absorb into
 their own stiffnesses; it is therefore fitted jointly over all sessions (k0 and kn
 shared) and compared with a joint refit of the baseline.
@@ -70,6 +74,8 @@ class Candidate:
     ambiguous: str | None = None       # the close rival(s), and what would separate them
     params: dict = field(default_factory=dict)
     pairs: list = field(default_factory=list)   # [(problem, fit)] per unit
+    shared: dict = field(default_factory=dict)  # effect values every session shares
+                                                # (.shared), held fixed in ``fits``
 
     @property
     def name(self) -> str:
@@ -85,9 +91,13 @@ def fit_values(problem, fit: FitRecord) -> np.ndarray:
     return np.array([fit.params[n].value for n in problem.names])
 
 
-def score_fits(pairs) -> Score:
-    """Chi-square score of [(problem, FitRecord)] (value: the fits' objective sum)."""
-    return score([(p, fit_values(p, f), f.value) for p, f in pairs])
+def score_fits(pairs, shared: int = 0) -> Score:
+    """Chi-square score of [(problem, FitRecord)] (value: the fits' objective sum);
+    ``shared``: parameters held fixed in every unit's problem but fitted across them
+    (:mod:`.shared`), counted once."""
+    s = score([(p, fit_values(p, f), f.value) for p, f in pairs])
+    s.p += shared
+    return s
 
 
 def score(pairs) -> Score:
@@ -134,8 +144,14 @@ def trends(baseline: list[FitRecord], sessions) -> dict[str, float]:
 
 def candidates(spec, failures: list[Failure], quantity_kinds: dict[str, str],
                output_of: dict[str, str], stiffness_trends: dict[str, float],
-               channels: dict | None = None, n_magnitudes: int = 0) -> list[Candidate]:
+               channels: dict | None = None, n_magnitudes: int = 0,
+               band_hz: tuple[float, float] | None = None) -> list[Candidate]:
     """Effects worth trying, with first guesses from the failures (deduplicated).
+
+    Where nothing fails (every unit at its noise floor) the same effects are tried from
+    neutral guesses (an attached resonance at the band's geometric centre ``band_hz``,
+    small delays and masses): each session alone can absorb an effect that all of them
+    together show once it is shared (:mod:`.shared`).
 
     ``channels`` ({quantity: seatfit.fit.problem.Channels} of the fitted quantities)
     adds a delay at each log channel of a failing quantity, besides the delay of its
@@ -233,25 +249,35 @@ def candidates(spec, failures: list[Failure], quantity_kinds: dict[str, str],
         if quantity_kinds.get(q) == "apparent_mass":
             add({"effect": "rigid_mass", "at": "base",
                  "mass_kg": float(np.clip(f.detail["offset"].real, -59, 59))})
-    if failures:
+    search = bool(failures) or band_hz is not None
+    if not failures and band_hz is not None:
+        f_mid = math.sqrt(max(band_hz[0], 0.5) * band_hz[1])
+        for at in ["base", *moving]:
+            add({"effect": "attached_mass", "at": at, "f0_hz": f_mid, "mass_kg": 5.0})
+        for q in output_of:
+            add_delays(q, 0.002)
+            if quantity_kinds.get(q) == "apparent_mass":
+                add({"effect": "rigid_mass", "at": "base", "mass_kg": 1.0})
+    if search:
         # a contact to ground (hands on a wheel, a backrest) stiffens the whole response;
         # a baseline that fits well without it shows no low-frequency signature, so it
         # is always tried, from a stiffness that the variants scale by 0.1 and 10
         add_links(2000.0, 100.0)
-    if failures and spec.planar and spec.gravity is None:
+    if search and spec.planar and spec.gravity is None:
         add({"effect": "gravity", "at": "model"})
-    if failures:
+    if search:
         for e in spec.elements:
             if e.k is not None and e.eta is None:
                 add({"effect": "hysteretic_damping", "at": e.key, "eta": 0.1})
-    # softening shows across magnitudes, in a joint fit: per-session fits absorb it and
-    # their trend test can be weak. From three magnitudes every stiffness whose
-    # per-session values fall with magnitude at all is tried; with two, where they fall
+    # softening shows across magnitudes, in a joint fit: per-session fits absorb it (each
+    # session its own stiffness, and the others move with it), so their trend test can be
+    # weak or even of the wrong sign. From three magnitudes every stiffness is tried; with
+    # two (where a held-out magnitude cannot check it), where the per-session values fall
     # significantly (|t| > TREND_T)
     keys = {e.k: e.key for e in spec.elements if e.k is not None and e.kn is None}
     for k_name, key in keys.items():
         t = stiffness_trends.get(k_name)
-        if t is not None and (t <= -TREND_T or (n_magnitudes >= 3 and t < 0)):
+        if n_magnitudes >= 3 or (t is not None and t <= -TREND_T):
             add({"effect": "softening", "at": key}, joint=True)
     return list(out.values())
 
@@ -330,6 +356,27 @@ def refit(cfg, spectra, model, starts: dict[str, dict], *, per=None, sessions=No
 def mean_values(fits: list[FitRecord]) -> dict:
     names = fits[0].params
     return {n: float(np.mean([f.params[n].value for f in fits])) for n in names}
+
+
+SOFTENING_DROPS = (0.05, 0.15, 0.3)     # stiffness lost at the top level, as starts
+
+
+def softening_starts(model, spec, element: str, values: dict, problems) -> list[dict]:
+    """Starts of a joint softening fit that span the plausible range: k_eq at the highest
+    input level ``SOFTENING_DROPS`` below k0 (k_eq = k0 - 2 sqrt(2/pi) kn sigma, sigma the
+    largest rms stretch of the sessions at ``values``), k0 raised by half the drop so that
+    the middle level keeps the baseline's stiffness. Where the per-session trend is weak
+    (every session absorbed its own stiffness), a start at kn = 0 sits on the bound."""
+    e = spec.element(element)
+    P = np.array([[values.get(n, spec.parameters[n].value) for n in model.param_names]])
+    sigma = max(float(stretch_rms(model, P, m.frf.freq_hz, m.frf.input_psd,
+                                  f"stretch_{element}")[0])
+                for p in problems for m in p.measured if m.frf.input_psd is not None)
+    k = values[e.k]
+    if not (sigma > 0 and k > 0):
+        return []
+    return [{e.k: k * (1 + d / 2), f"kn_{element}": d * k * (1 + d / 2) /
+             (2 * math.sqrt(2 / math.pi) * sigma)} for d in SOFTENING_DROPS]
 
 
 def softening_guess(model, spec, element: str, fits: list[FitRecord], problems, sessions):

@@ -1,0 +1,75 @@
+"""Could anyone have found a study's hidden effect? An oracle for bench_diagnose_random.
+
+A hidden effect that changes the FRF by 20 % can still be invisible: the base model,
+refitted, can reproduce the changed response within the random error (a 3-DOF chain's
+free masses and stiffnesses absorb an attached mass or a loss factor). No method finds
+such an effect from these data, so the benchmark tells those studies apart from the ones
+where a diagnosis can and must find it. The oracle knows the truth:
+
+1. the base model is fitted (chi-square, the error budget's weights; from the truth's
+   own values and by the default global strategy, the better kept) to the *noiseless*
+   responses with the effect, per session (jointly over the sessions for softening, which
+   diagnose fits jointly);
+2. what is left is the effect's footprint after absorption: its chi-square
+   ``chi2_bias = sum |H_effect - H_base fit|^2 / sigma^2`` and its size by diagnose's
+   own measure of an effect that matters (``seatfit.diagnose.judge.band_size``: the
+   largest rms over 5 independent lines, in sigma);
+3. the effect is identifiable where the true effect itself, fitted, would on average pass
+   diagnose's fixed bar: its expected BIC gain ``chi2_bias - p ln N'`` (p its parameters,
+   counted once: shared across sessions) beyond ``-SIGNIFICANT_DBIC``, and its footprint
+   at least ``MIN_EFFECT_SIGMA``. (Noise adds ``p`` to the expected chi-square gain of the
+   right effect; left out, the test is slightly conservative.)
+
+The truth enters only here: diagnose never sees it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from seatfit.config import DEFAULT_OPTIMIZER
+from seatfit.diagnose.judge import MIN_EFFECT_SIGMA, band_size
+from seatfit.diagnose.search import SEARCH_OBJECTIVE
+from seatfit.effects import apply_effects
+from seatfit.fit.metrics import SIGNIFICANT_DBIC
+from seatfit.fit.plan import plan
+from seatfit.fit.runner import run_fit
+from seatfit.fit.verdict import independent_count, scaled_residuals
+from seatfit.models.mechanism import build
+from seatfit.models.spec import load_model
+
+
+def oracle(cfg, study, quantity: str = "am") -> dict:
+    """{"identifiable", "chi2_bias", "size_sigma", "penalty"} of a study whose
+    noiseless responses are ``study.clean`` ({session: H}); module docstring."""
+    if study.effect is None:
+        return {"identifiable": False, "chi2_bias": 0.0, "size_sigma": 0.0, "penalty": 0.0}
+    spec = load_model(study.model)
+    base = build(spec)
+    with_effect = build(apply_effects(spec, [study.effect]))
+    n_added = sum(1 for n in with_effect.param_names if n not in base.param_names)
+    clean = {sid: {quantity: replace(frf, H=np.asarray(study.clean[sid]))}
+             for sid, frf in study.spectra.items()}
+    per = "joint" if study.effect["effect"] == "softening" else "session"
+    truth = {n: v for n, v in study.truth.items() if n in base.param_names}
+    units = plan(cfg, clean, base, per=per, starts={"*": truth}, objective=SEARCH_OBJECTIVE,
+                 weights="inverse_variance")
+    chi2, n_eff, size = 0.0, 0.0, 0.0
+    for i, (unit, problem) in enumerate(units):
+        rng = np.random.default_rng(np.random.SeedSequence(0, spawn_key=(i,)))
+        fits = [run_fit(problem, optimizer=o, options={}, seed=0, rng=rng, unit=unit)
+                for o in ("gradient", DEFAULT_OPTIMIZER)]
+        best = min(fits, key=lambda f: f.value)
+        x = np.array([[best.params[n].value for n in problem.names]])
+        r = scaled_residuals(problem, x[0])
+        chi2 += float(r @ r)
+        n_eff += independent_count(problem, r.size)
+        for m, h in zip(problem.measured, problem.responses(x)):
+            size = max(size, band_size(m.frf.H - h[0], m.frf))
+    penalty = n_added * math.log(max(n_eff, 2.0))
+    identifiable = chi2 - penalty > -SIGNIFICANT_DBIC and size >= MIN_EFFECT_SIGMA
+    return {"identifiable": bool(identifiable), "chi2_bias": chi2, "size_sigma": size,
+            "penalty": penalty}
