@@ -21,7 +21,7 @@ from seatfit.io.store import transaction, write_tree
 from seatfit.models.mechanism import build
 from seatfit.models.spec import load_model
 from seatfit.spectral.frf import FRF
-from seatfit.stages.diagnose import _baseline
+from seatfit.stages.diagnose import _baseline_chain
 
 FREQ = np.arange(2, 81) * 0.125
 MAGNITUDES = (0.3, 0.98, 1.92)
@@ -113,7 +113,11 @@ def test_json_output_has_exactly_the_documented_shape(study):
     result = CliRunner().invoke(main, ["diagnose", str(path), "--json"])
     assert result.exit_code == 0, result.output
     out = json.loads(result.output)
-    assert set(out) == {"baseline", "failures", "suggestions", "calibration"}
+    assert set(out) == {"baseline", "failures", "suggestions", "calibration", "chain"}
+    (rung,) = out["chain"]                        # the one fit run, the base model
+    assert set(rung) == {"run", "model", "effects", "value", "parent_run", "suggested_by"}
+    assert (rung["run"], rung["effects"], rung["parent_run"]) == ("fit-001", [], "")
+    assert rung["value"] == pytest.approx(out["baseline"]["value"], rel=1e-12)
     assert set(out["baseline"]) == {"objective", "value", "refits", "note"}
     assert out["baseline"]["objective"] == "qe_complex"
     assert out["failures"] and out["suggestions"]
@@ -160,11 +164,12 @@ def test_the_default_baseline_is_the_latest_run_of_the_first_target_set(tmp_path
     with h5py.File(store, "w") as f:
         for fid, (run, _) in runs.items():
             f.create_group(f"fits/{fid}").attrs["run"] = run
-    fits = {fid: SimpleNamespace(gof=dict.fromkeys(gof), model="m", effects=(), run=run)
+    fits = {fid: SimpleNamespace(gof=dict.fromkeys(gof), model="m", effects=(), run=run,
+                                 value=1.0, parent_run="", suggested_by="")
             for fid, (run, gof) in runs.items()}
 
     def pick(fit_id, primary):
-        chosen = _baseline(fits, fit_id, store, primary)
+        chosen = _baseline_chain(fits, fit_id, store, primary)[-1].fits.values()
         return [fid for fid, fit in fits.items() if any(fit is b for b in chosen)]
 
     assert pick(None, {"head", "leg"}) == ["004"]           # latest run, its joint fits
@@ -183,9 +188,10 @@ def test_a_second_diagnosis_judges_the_baseline_the_first_one_did(tmp_path):
         for fid, run in runs.items():
             f.create_group(f"fits/{fid}").attrs["run"] = run
     fits = {fid: SimpleNamespace(gof=dict.fromkeys(["am"]), model="m", run=run,
-                                 effects=() if int(fid) < 5 else ("x",))
+                                 effects=() if int(fid) < 5 else ("x",), value=1.0,
+                                 parent_run="", suggested_by="")
             for fid, run in runs.items()}
-    chosen = _baseline(fits, None, store, {"am"})
+    chosen = _baseline_chain(fits, None, store, {"am"})[-1].fits.values()
     assert [fid for fid, fit in fits.items() if any(fit is b for b in chosen)] == ["003", "004"]
 
 

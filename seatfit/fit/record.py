@@ -56,7 +56,9 @@ class FitRecord:
     ``model_frf[session][quantity]`` the model's response on the measurement's
     frequencies; ``verdict`` whether it can be believed (:mod:`.verdict`; None for a fit
     stored before verdicts). ``fit_id`` and ``run`` (the batch it was written in: ``fit-001``,
-    ``diagnose-004-2``) are empty until the fit is stored.
+    ``diagnose-004-2``) are empty until the fit is stored; so are ``parent_run`` (the run
+    this one adds its last effect to) and ``suggested_by`` (the diagnosis that accepted
+    that effect), set when it is stored and "" where there is none (:mod:`.lineage`).
     """
 
     model: str
@@ -83,6 +85,8 @@ class FitRecord:
     verdict: Verdict | None = None
     fit_id: str = ""
     run: str = ""
+    parent_run: str = ""
+    suggested_by: str = ""
 
     @property
     def values(self) -> dict[str, float]:

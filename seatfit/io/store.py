@@ -152,10 +152,13 @@ def _attr(value):
     return value
 
 
-def read_tree(group: h5py.Group) -> dict:
-    """Read a group back as a tree; string datasets come back as str."""
+def read_tree(group: h5py.Group, only: tuple[str, ...] | None = None) -> dict:
+    """Read a group back as a tree; string datasets come back as str. ``only``: the
+    group's items to read (default: all; its attributes are always read)."""
     out: dict = {ATTRS: {k: _decoded(v) for k, v in group.attrs.items()}}
     for key, item in group.items():
+        if only is not None and key not in only:
+            continue
         if isinstance(item, h5py.Group):
             out[key] = read_tree(item)
         else:

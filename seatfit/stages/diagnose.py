@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import re
 from pathlib import Path
 
 from ..config import StudyConfig, TargetSpec, derived_config, load_config
@@ -23,6 +22,7 @@ from ..diagnose.run import diagnose as run_diagnosis
 from ..diagnose.search import config_entry
 from ..effects.catalog import EFFECTS
 from ..errors import FitError, OptionError, StoreError
+from ..fit.lineage import Rung, chain
 from ..fit.plan import target_sets
 from ..fit.record import FitRecord
 from ..impact.search import ImpactPanel, as_json, search, start_law
@@ -31,30 +31,26 @@ from ..io.store import check_store, transaction, write_provenance
 from .impact import check_laws, estimate_impacts, impact_quantity, read_participants
 from .records import read_fits, read_halves, read_spectra, write_diagnosis, write_fits
 
-CANDIDATE_RUN = re.compile(r"diagnose-\d+-\d+")     # a diagnosis's candidate fits
 
+def _baseline_chain(fits: dict[str, FitRecord], fit_id: str | None, store: Path,
+                    primary: set[str]) -> list[Rung]:
+    """The chain of accepted effects (:func:`seatfit.fit.lineage.chain`) whose last rung
+    is the baseline: the fits of one run with one model, effects and target set.
 
-def _baseline(fits: dict[str, FitRecord], fit_id: str | None, store: Path,
-              primary: set[str]) -> list[FitRecord]:
-    """The fits of one run (same batch, model, effects and targets) as the chosen fit.
-
-    Without ``fit_id``: the latest run's fits of the ``primary`` targets (the config's
-    first target set: with fit.target_sets, the joint fit the others follow), else of
-    the latest fit's targets. A diagnosis's candidate runs (``diagnose-NNN-K``) are never
-    a default baseline (its refitted baseline, ``diagnose-NNN-baseline``, may be): a
-    second ``diagnose`` judges the same baseline as the first, and gives its answer.
+    With ``fit_id``: that fit's. Without: the latest run's fits of the ``primary``
+    targets (the config's first target set: with fit.target_sets, the joint fit the
+    others follow), else of the latest fit's targets. A diagnosis's candidate runs
+    (``diagnose-NNN-K``) are never a default baseline (its refitted baseline,
+    ``diagnose-NNN-baseline``, may be): a second ``diagnose`` judges the same baseline as
+    the first, and gives its answer.
     """
     if fit_id is not None and fit_id not in fits:
         raise StoreError(f"{store}: no fit '{fit_id}'; fits: {', '.join(fits) or 'none'}")
-    if fit_id is None:
-        own = [fid for fid, f in fits.items() if not CANDIDATE_RUN.fullmatch(f.run)] \
-            or list(fits)
-        in_run = [fid for fid in own if fits[fid].run == fits[own[-1]].run]
-        fit_id = ([fid for fid in in_run if set(fits[fid].gof) == primary] or in_run)[-1]
-    chosen = fits[fit_id]
-    return [f for f in fits.values() if f.run == chosen.run
-            and f.model == chosen.model and f.effects == chosen.effects
-            and set(f.gof) == set(chosen.gof)]
+    rungs = chain(fits, primary, end=fit_id)
+    if not rungs:
+        raise StoreError(f"{store}: no fit run to diagnose (only a diagnosis's candidate "
+                         "fits); run 'seatfit fit' first")
+    return rungs
 
 
 def config_with_effect(cfg: StudyConfig, entry: dict, path: Path, store: Path) -> str:
@@ -99,11 +95,13 @@ def diagnose(config_path: str | Path, fit_id: str | None = None, store: str | Pa
 
 
 def _diagnose_fits(cfg: StudyConfig, fit_id, store: Path, write_config, argv, progress) -> dict:
-    """A vibration study's diagnosis (JSON-able, with ``_notes`` for the console); the
-    candidates' fits and the diagnosis stored."""
+    """A vibration study's diagnosis (JSON-able, with ``chain``: the rungs that led to the
+    baseline, and ``_notes`` for the console); the candidates' fits and the diagnosis
+    (with its baseline run and the effect it accepted) stored."""
     spectra = read_spectra(store)
     fits = read_fits(store)
-    baseline = _baseline(fits, fit_id, store, {t.quantity for t in target_sets(cfg)[0]})
+    rungs = _baseline_chain(fits, fit_id, store, {t.quantity for t in target_sets(cfg)[0]})
+    baseline = list(rungs[-1].fits.values())
     # the baseline's own targets (one of fit.target_sets, say)
     specs = {t.quantity: t for ts in (cfg.fit.targets, *cfg.fit.target_sets) for t in ts}
     chosen = tuple(specs.get(q, TargetSpec(q)) for q in baseline[0].gof)
@@ -111,21 +109,25 @@ def _diagnose_fits(cfg: StudyConfig, fit_id, store: Path, write_config, argv, pr
                                                                target_sets=()))
     result = run_diagnosis(fit_cfg, spectra, baseline, seed=cfg.fit.seed, progress=progress)
     stationarity = nonstationary(read_halves(store))
-    out = result.as_json()
+    out = {**result.as_json(), "chain": [r.as_json() for r in rungs]}
     # the candidates themselves (two planar links at one body share effect and place)
     significant = [c for s, c in zip(out["suggestions"], result.suggestions) if s["significant"]]
-    text = None
+    text = accepted = None
     if write_config is not None:
         if not significant:
             raise FitError("diagnose: no significant suggestion, so no config was written; "
                            "the model explains the data within their random error")
-        text = config_with_effect(cfg, config_entry(significant[0]), Path(write_config), store)
+        accepted = config_entry(significant[0])
+        text = config_with_effect(cfg, accepted, Path(write_config), store)
     runs = _run_labels(len(fits) + 1, len(result.new_fits), max(len(baseline), 1),
                        bool(result.refits))
+    # the run the candidates were judged against: the refitted baseline where stored
+    baseline_run = runs[0] if result.refits else baseline[0].run
     _store(cfg, store, {
         "json": json.dumps(out), "baseline_fits": json.dumps([b.fit_id for b in baseline]),
         "trends": json.dumps(result.trends), "nonstationary": json.dumps(stationarity),
-        "identifiability": json.dumps(result.identifiability)},
+        "identifiability": json.dumps(result.identifiability),
+        "accepted": json.dumps(accepted), "baseline_run": baseline_run},
         cfg.fit.seed, argv, write_config, text, result.new_fits, runs)
     out["_notes"] = {"trends": result.trends, "identifiability": result.identifiability,
                      "nonstationary": stationarity,

@@ -1,8 +1,10 @@
 """The store's schema: one reader and one writer for each stored thing (DESIGN.md §5).
 
 ``/spectra/<session>/<quantity>``   the estimated FRFs (:class:`~seatfit.spectral.frf.FRF`)
-``/fits/<fit_id>``                  one :class:`~seatfit.fit.record.FitRecord` each
-``/diagnoses/<NNN>``                a diagnosis, as ``seatfit diagnose --json`` prints it
+``/fits/<fit_id>``                  one :class:`~seatfit.fit.record.FitRecord` each, with
+                                    its lineage (:mod:`seatfit.fit.lineage`)
+``/diagnoses/<NNN>``                a diagnosis, as ``seatfit diagnose --json`` prints it,
+                                    with its baseline run and the effect it accepted
 ``/impacts/<participant>``          an impact corridor and its trials' segmentation
 ``/impact_fits``                    every contact law per participant, comparison, correlations
 
@@ -24,9 +26,10 @@ from ..errors import StoreError
 from ..impact.fit import LawResult
 from ..impact.metrics import METRICS
 from ..impact.segment import Corridor
+from ..fit.lineage import with_lineage
 from ..fit.record import Estimate, FitRecord
 from ..fit.verdict import Verdict
-from ..io.store import ATTRS, read_group, write_tree
+from ..io.store import ATTRS, read_group, read_tree, write_tree
 from ..spectral.frf import FRF, frfs_from_tree
 
 NO_SPECTRA = "has no spectra; run 'seatfit estimate' first"
@@ -79,7 +82,8 @@ def fit_tree(r: FitRecord) -> dict:
                 "nfev": r.nfev, "n_points": r.n_points, "aic": r.aic, "bic": r.bic,
                 "wall_s": r.wall_s, "effects": list(r.effects), "options": r.options,
                 "message": r.message, **verdict,
-                "run": r.run, "targets": ",".join(sorted(r.gof))},
+                "run": r.run, "targets": ",".join(sorted(r.gof)),
+                "parent_run": r.parent_run, "suggested_by": r.suggested_by},
         "params": {"name": np.array([p.name for p in estimates]), **columns},
         "correlation": None if r.corr is None else {"names": np.array(r.corr_names),
                                                     "matrix": r.corr},
@@ -115,7 +119,8 @@ def _estimates(table: dict) -> dict[str, Estimate]:
 
 def fit_from_tree(fit_id: str, tree: dict) -> FitRecord:
     """A stored /fits/<fit_id> tree back as a FitRecord (model FRFs as FRF); fields a
-    store from an older seatfit lacks get their defaults (no verdict, no options)."""
+    store from an older seatfit lacks get their defaults (no verdict, no options, no
+    parent run)."""
     a = tree.get(ATTRS, {})
     number = lambda key: float(a.get(key, np.nan))  # noqa: E731
     corr = tree.get("correlation")
@@ -135,7 +140,8 @@ def fit_from_tree(fit_id: str, tree: dict) -> FitRecord:
         aic=number("aic"), bic=number("bic"), wall_s=number("wall_s"),
         effects=tuple(_json(a.get("effects"), [])), options=_json(a.get("options"), {}),
         message=str(a.get("message", "")), verdict=Verdict.from_attrs(a),
-        fit_id=fit_id, run=str(a.get("run", fit_id)))
+        fit_id=fit_id, run=str(a.get("run", fit_id)),
+        parent_run=str(a.get("parent_run", "")), suggested_by=str(a.get("suggested_by", "")))
 
 
 def read_fits(store: str | Path) -> dict[str, FitRecord]:
@@ -156,13 +162,38 @@ def next_fit_number(f: h5py.File) -> int:
     return len(f["fits"]) + 1 if "fits" in f else 1
 
 
+def _fit_headers(group: h5py.Group) -> list[FitRecord]:
+    """The fits under an open /fits, in the order they were made, read light: attributes
+    and goodness of fit only (no parameters, model FRFs or trace)."""
+    return [fit_from_tree(fid, read_tree(group[fid], only=("gof",))) for fid in sorted(group)]
+
+
+def _accepted(f: h5py.File) -> dict[str, tuple[dict, str]]:
+    """{diagnosis id: (the effect entry it wrote to a config, its baseline run)} of the
+    open store's diagnoses that wrote one."""
+    out = {}
+    for name, group in (f["diagnoses"].items() if "diagnoses" in f else ()):
+        a = read_tree(group, only=())[ATTRS]
+        entry = _json(a.get("accepted"), None)
+        if entry is not None:
+            out[name] = (entry, str(a.get("baseline_run", "")))
+    return out
+
+
 def write_fits(f: h5py.File, records: list[FitRecord], runs: list[str]) -> list[str]:
-    """Add ``records`` to /fits, each with its run label; returns their new fit ids."""
+    """Add ``records`` to /fits, each with its run label and its lineage (parent run and
+    the diagnosis that suggested it, from the fits and diagnoses already in the store and
+    the runs before it in ``runs``: :func:`seatfit.fit.lineage.with_lineage`); returns
+    their new fit ids."""
     first = next_fit_number(f)
     group = f.require_group("fits")
+    earlier, accepted = _fit_headers(group), _accepted(f)
     ids = [f"{first + i:03d}-{r.model}-{r.unit}" for i, r in enumerate(records)]
     for fit_id, r, run in zip(ids, records, runs):
-        write_tree(group.create_group(fit_id), fit_tree(replace(r, fit_id=fit_id, run=run)))
+        r = with_lineage(replace(r, fit_id=fit_id, run=run),
+                         [e for e in earlier if e.run != run], accepted)
+        write_tree(group.create_group(fit_id), fit_tree(r))
+        earlier.append(r)
     return ids
 
 
