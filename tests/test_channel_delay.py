@@ -14,7 +14,8 @@ from conftest import write_config
 from seatfit import pipeline
 from seatfit.config import load_config
 from seatfit.diagnose.residuals import Failure
-from seatfit.diagnose.search import Candidate, candidates, config_entry
+from seatfit.diagnose.candidates import candidates, config_entry
+from seatfit.diagnose.search import Candidate
 from seatfit.effects import apply_effects
 from seatfit.errors import ConfigError, FitError
 from seatfit.fit.plan import channels, plan

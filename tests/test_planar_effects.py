@@ -12,7 +12,7 @@ from conftest import write_config
 from seatfit import pipeline
 from seatfit.config import load_config
 from seatfit.diagnose.residuals import Failure
-from seatfit.diagnose.search import candidates
+from seatfit.diagnose.candidates import candidates
 from seatfit.effects import apply_effects
 from seatfit.errors import ConfigError
 from seatfit.io.store import transaction, write_tree

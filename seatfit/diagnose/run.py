@@ -23,19 +23,19 @@ from ..fit.budget import with_bias
 from ..fit.plan import plan
 from ..fit.record import FitRecord
 from ..fit.runner import run_fit
-from ..fit.verdict import scaled_residuals
 from ..models.mechanism import build
 from ..models.spec import load_model
 from .calibrate import Calibration, calibrate
+from .holdout import HoldOut
 from .judge import MIN_EFFECT_SIGMA, ambiguity, effect_size, implausible
 from .residuals import Failure, find_failures
 from .shared import fit_shared, fixed_cfg, worth_sharing
 from ..fit.metrics import SIGNIFICANT_DBIC
 from ..config import DEFAULT_OPTIMIZER
-from .search import (Candidate, Score, candidates, clipped_start,
-                     config_entry, fit_values, mean_values, refit, score_fits,
-                     SEARCH_OBJECTIVE, softening_guess, softening_starts, trends,
-                     variants)
+from .candidates import (candidates, config_entry, softening_guess, softening_starts,
+                         trends, variants)
+from .search import (Candidate, Score, clipped_start, fit_values, mean_values, refit,
+                     score_fits, SEARCH_OBJECTIVE)
 
 EXPLORE = 2      # candidates refitted from many starts after the first ranking
 
@@ -137,36 +137,6 @@ class _Context:
     joint_value: float | None = None  # the joint baseline's value by the study's objective
 
 
-class _HoldOut:
-    """Leave-one-magnitude-out: fit jointly on the others, score the held-out sessions."""
-
-    def __init__(self, cfg, spectra, seed):
-        self.cfg, self.spectra, self.seed = cfg, spectra, seed
-        mags = sorted({s.magnitude for s in cfg.sessions if s.magnitude is not None})
-        # with two magnitudes a held-out one is an extrapolation from a single level, at
-        # which an amplitude effect cannot even be identified: checked from three on
-        self.folds = mags if len(mags) >= 3 else []
-        self._cache: dict[str, list[float]] = {}
-
-    def errors(self, key: str, model, start: dict) -> list[float]:
-        """Held-out chi-square per magnitude for a model warm-started at ``start``."""
-        if key in self._cache:
-            return self._cache[key]
-        out = []
-        for mag in self.folds:
-            train = [s for s in self.cfg.sessions if s.magnitude != mag]
-            test = [s for s in self.cfg.sessions if s.magnitude == mag]
-            (_, fit), = refit(self.cfg, self.spectra, model, {"*": start}, per="joint",
-                              sessions=train, seed=self.seed, chi2=True)
-            (_, held), = plan(self.cfg, self.spectra, model, per="joint", sessions=test,
-                              starts={"*": clipped_start(model, fit.values)},
-                              objective=SEARCH_OBJECTIVE, weights="inverse_variance")
-            r = scaled_residuals(held, held.x0)
-            out.append(float(r @ r))
-        self._cache[key] = out
-        return out
-
-
 def converged_baseline(cfg, spectra, model, baseline: list[FitRecord], per: str, seed: int
                        ) -> tuple[list[FitRecord], list[dict]]:
     """The baseline refitted with the default strategy from the config start, unit by
@@ -235,7 +205,7 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
         _search(ctx, cand, explore=True)
     for cand in cands:
         _share(ctx, cand)
-    holdout = _HoldOut(cfg, spectra, seed)
+    holdout = HoldOut(cfg, spectra, seed)
     for i, cand in enumerate(cands):
         _polish(ctx, cand)
         if holdout.folds and cand.delta_bic < SIGNIFICANT_DBIC:

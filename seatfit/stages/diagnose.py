@@ -19,7 +19,7 @@ from pathlib import Path
 from ..config import StudyConfig, TargetSpec, derived_config, load_config
 from ..diagnose.residuals import nonstationary
 from ..diagnose.run import diagnose as run_diagnosis
-from ..diagnose.search import config_entry
+from ..diagnose.candidates import config_entry
 from ..effects.catalog import EFFECTS
 from ..errors import FitError, OptionError, StoreError
 from ..fit.lineage import Rung, chain
