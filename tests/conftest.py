@@ -1,5 +1,6 @@
 """Shared test fixtures: a small study on disk whose true responses are known exactly."""
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -154,3 +155,45 @@ def shipped_config(name: str, folder: Path, **changes) -> tuple[Path, dict]:
     path = folder / "study.yaml"
     path.write_text(yaml.safe_dump(raw, sort_keys=False))
     return path, raw
+
+
+from seatfit.config import load_config                          # noqa: E402
+from seatfit.effects import apply_effects                       # noqa: E402
+from seatfit.io.store import transaction, write_tree            # noqa: E402
+from seatfit.models.mechanism import build                      # noqa: E402
+from seatfit.models.spec import load_model                      # noqa: E402
+from seatfit.spectral.frf import FRF                            # noqa: E402
+
+# a one-session study with a hidden effect that diagnose finds in seconds (test_lineage,
+# test_diagnose's stage checks): vertical-sdof + an attached mass at the base, 1 % noise
+SDOF_FREQ = np.linspace(0.25, 10.0, 40)
+SDOF_ERROR = 0.01
+SDOF_HIDDEN = {"effect": "attached_mass", "at": "base", "f0_hz": 8.0, "mass_kg": 5.0,
+               "zeta": 0.1}
+
+
+def hidden_effect_study(folder, study_template):
+    """One session of vertical-sdof + SDOF_HIDDEN as /spectra; the config fits the base model."""
+    src, config = study_template
+    for f in src.iterdir():
+        if f.is_file():
+            shutil.copy(f, folder / f.name)
+    path = folder / "study.yaml"
+    config = dict(config, sessions=[dict(config["sessions"][0], id="e1", magnitude=1.0)],
+                  model={"name": "vertical-sdof"},
+                  fit={"targets": ["am"], "objective": "qe_complex", "optimizer": "multistart",
+                       "seed": 3, "per": "session"})
+    write_config(path, config)
+    spec = apply_effects(load_model("vertical-sdof"), [SDOF_HIDDEN])
+    H = build(spec).frf(SDOF_FREQ, {n: p.value for n, p in spec.parameters.items()},
+                        outputs=["apparent_mass"])["apparent_mass"]
+    rng = np.random.default_rng(0)
+    z = rng.standard_normal(H.size) + 1j * rng.standard_normal(H.size)
+    H = H + SDOF_ERROR * np.abs(H) * z
+    cfg = load_config(path)
+    n = SDOF_FREQ.size
+    with transaction(cfg.output, study=cfg.study, config_text=cfg.text) as f:
+        frf = FRF(SDOF_FREQ, H, "kg", np.full(n, 0.99), np.full(n, SDOF_ERROR), 20,
+                  np.full(n, 1.0 / (SDOF_FREQ[-1] - SDOF_FREQ[0])))
+        write_tree(f.create_group("spectra/e1/am"), frf.to_tree())
+    return path

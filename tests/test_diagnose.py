@@ -12,7 +12,7 @@ import yaml
 from click.testing import CliRunner
 from scipy import optimize
 
-from conftest import write_config
+from conftest import hidden_effect_study, write_config
 from seatfit import pipeline
 from seatfit.cli import main
 from seatfit.config import load_config
@@ -108,8 +108,9 @@ def test_nothing_missing_means_nothing_significant(study):
     assert all(f["max_sigma"] < 6 for f in out["failures"])
 
 
-def test_json_output_has_exactly_the_documented_shape(study):
-    path = synthetic_study(study[0].parent, study, effect=CASES["delay"][0])
+def test_json_output_has_exactly_the_documented_shape(tmp_path, study_template):
+    path = hidden_effect_study(tmp_path, study_template)
+    pipeline.fit(path)
     result = CliRunner().invoke(main, ["diagnose", str(path), "--json"])
     assert result.exit_code == 0, result.output
     out = json.loads(result.output)
@@ -134,7 +135,7 @@ def test_json_output_has_exactly_the_documented_shape(study):
     # best first, the implausible after every plausible one
     order = [(s["implausible"] is not None, s["delta_bic"]) for s in out["suggestions"]]
     assert order == sorted(order)
-    c = out["calibration"]                        # the delay is significant: calibrated
+    c = out["calibration"]                        # the mass is significant: calibrated
     assert c["replicates"] == len(c["null_min_dbic"]) >= 2 and c["threshold"] <= -10
 
 
@@ -195,10 +196,11 @@ def test_a_second_diagnosis_judges_the_baseline_the_first_one_did(tmp_path):
     assert [fid for fid, fit in fits.items() if any(fit is b for b in chosen)] == ["003", "004"]
 
 
-def test_a_config_that_cannot_be_written_leaves_the_store_as_it_was(study):
+def test_a_config_that_cannot_be_written_leaves_the_store_as_it_was(tmp_path, study_template):
     """--write-config is written inside the store's transaction: when it fails (here its
     folder is a file), diagnose exits 1 with one line and the store keeps its bytes."""
-    path = synthetic_study(study[0].parent, study, effect=CASES["delay"][0])
+    path = hidden_effect_study(tmp_path, study_template)
+    pipeline.fit(path)
     store = load_config(path).output
     before = store.read_bytes()
     blocker = path.parent / "not-a-folder"

@@ -16,47 +16,14 @@ import pytest
 import yaml
 from click.testing import CliRunner
 
-from conftest import write_config
+from conftest import SDOF_HIDDEN, hidden_effect_study, write_config
 from seatfit import pipeline
 from seatfit.cli import main
 from seatfit.config import load_config
-from seatfit.effects import apply_effects
 from seatfit.fit.lineage import chain, is_candidate, parent_run, suggested_by, with_lineage
 from seatfit.fit.record import FitRecord
-from seatfit.io.store import transaction, write_tree
-from seatfit.models.mechanism import build
-from seatfit.models.spec import load_model
-from seatfit.spectral.frf import FRF
 from seatfit.stages.diagnose import _baseline_chain
 
-FREQ = np.linspace(0.25, 10.0, 40)
-ERROR = 0.01
-HIDDEN = {"effect": "attached_mass", "at": "base", "f0_hz": 8.0, "mass_kg": 5.0, "zeta": 0.1}
-
-
-def hidden_effect_study(folder, study_template):
-    """One session of vertical-sdof + HIDDEN as /spectra; the config fits the base model."""
-    src, config = study_template
-    for f in src.iterdir():
-        if f.is_file():
-            shutil.copy(f, folder / f.name)
-    path = folder / "study.yaml"
-    config = dict(config, sessions=[dict(config["sessions"][0], id="e1", magnitude=1.0)],
-                  model={"name": "vertical-sdof"},
-                  fit={"targets": ["am"], "objective": "qe_complex", "optimizer": "multistart",
-                       "seed": 3, "per": "session"})
-    write_config(path, config)
-    spec = apply_effects(load_model("vertical-sdof"), [HIDDEN])
-    H = build(spec).frf(FREQ, {n: p.value for n, p in spec.parameters.items()},
-                        outputs=["apparent_mass"])["apparent_mass"]
-    rng = np.random.default_rng(0)
-    H = H + ERROR * np.abs(H) * (rng.standard_normal(H.size) + 1j * rng.standard_normal(H.size))
-    cfg = load_config(path)
-    with transaction(cfg.output, study=cfg.study, config_text=cfg.text) as f:
-        frf = FRF(FREQ, H, "kg", np.full(FREQ.size, 0.99), np.full(FREQ.size, ERROR), 20,
-                  np.full(FREQ.size, 1.0 / (FREQ[-1] - FREQ[0])))
-        write_tree(f.create_group("spectra/e1/am"), frf.to_tree())
-    return path
 
 
 @pytest.fixture(scope="module")
@@ -99,8 +66,8 @@ def test_the_refit_of_the_accepted_effect_names_its_parent_and_its_diagnosis(loo
     accepted = yaml.safe_load(loop["suggested"].read_text())["model"]["effects"][-1]
     # the hidden effect is what was accepted, at its place and near its size
     assert (accepted["effect"], accepted["at"]) == ("attached_mass", "base")
-    assert accepted["f0_hz"] == pytest.approx(8.0, rel=0.05)
-    assert accepted["mass_kg"] == pytest.approx(5.0, rel=0.15)
+    assert accepted["f0_hz"] == pytest.approx(SDOF_HIDDEN["f0_hz"], rel=0.05)
+    assert accepted["mass_kg"] == pytest.approx(SDOF_HIDDEN["mass_kg"], rel=0.15)
     attrs = _diagnosis_attrs(loop["store"], "001")
     assert json.loads(attrs["accepted"]) == accepted and attrs["baseline_run"] == "fit-001"
     second_run = _second_run(fits)

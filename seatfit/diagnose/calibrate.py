@@ -11,8 +11,11 @@ calibrated on data where nothing is missing:
    adjacent lines of the study's window, overlap and averages
    (:func:`seatfit.spectral.independence.bin_correlation`);
 2. on each replicate the baseline and the candidates are refitted by chi-square, warm
-   started where they stood on the real data (a candidate kept shared across sessions is
-   searched both ways again, per session and shared), and the lowest ΔBIC is kept;
+   started where they stood on the real data, and the lowest ΔBIC is kept. A candidate
+   kept shared across sessions (:mod:`.shared`) is refitted shared: per session it pays
+   its parameters once per session, ``(n_units - 1) p ln N'`` more, which noise alone
+   (about one unit of chi-square per parameter) never buys back, so its per-session
+   refit could not give the replicate's lowest ΔBIC;
 3. the threshold is the 5 % quantile of those lowest ΔBICs, from their mean and
    standard deviation (a normal approximation: a few replicates then suffice), and never
    less strict than ``SIGNIFICANT_DBIC``. Replicates are drawn until every candidate's
@@ -136,15 +139,15 @@ def calibrate(ctx, passing: list) -> Calibration:
                                     per=per, seed=ctx.seed, chi2=True))
             for c in group:
                 model_c = build(apply_effects(ctx.spec, [c.effect]))
-                own = refit(ctx.cfg, rep, model_c, {f.unit: f.values for _, f in c.pairs},
-                            per=per, seed=ctx.seed, chi2=True)
-                bic = score_fits(own).bic
-                if c.shared:            # searched both ways, as on the data
+                starts = {f.unit: f.values for _, f in c.pairs}
+                if c.shared:            # kept shared on the data: shared here too
                     pairs, values, _ = fit_shared(
-                        ctx.cfg, rep, model_c, {f.unit: f.values for _, f in own},
-                        list(c.shared), per=per, seed=ctx.seed, objective=SEARCH_OBJECTIVE,
-                        weights="inverse_variance")
-                    bic = min(bic, score_fits(pairs, len(values)).bic)
+                        ctx.cfg, rep, model_c, starts, list(c.shared), per=per,
+                        seed=ctx.seed, objective=SEARCH_OBJECTIVE, weights="inverse_variance")
+                    bic = score_fits(pairs, len(values)).bic
+                else:
+                    bic = score_fits(refit(ctx.cfg, rep, model_c, starts, per=per,
+                                           seed=ctx.seed, chi2=True)).bic
                 best = min(best, bic - base.bic)
         null.append(float(best))
         threshold, se = threshold_from(null, SIGNIFICANT_DBIC)

@@ -207,16 +207,17 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
         _share(ctx, cand)
     holdout = HoldOut(cfg, spectra, seed)
     for i, cand in enumerate(cands):
-        _polish(ctx, cand)
+        searched = [f for _, f in cand.pairs]
         if holdout.folds and cand.delta_bic < SIGNIFICANT_DBIC:
             base_err = holdout.errors("baseline", model, ctx.base_start)
             cand_err = holdout.errors(f"cand{i}", build(apply_effects(spec, [cand.effect])),
-                                      mean_values(cand.fits))
+                                      mean_values(searched))
             cand.holds_out = all(c < b for c, b in zip(cand_err, base_err))
         cand.effect_size = effect_size(ctx.joint_pairs if cand.joint else ctx.reference_pairs,
                                        cand.pairs)
-        cand.implausible = implausible(cand.name, cand.at, cand.fits, spec, ctx.base_start,
+        cand.implausible = implausible(cand.name, cand.at, searched, spec, ctx.base_start,
                                        ctx.band)
+        _polish(ctx, cand, converge=significant(cand))
     passing = [c for c in cands if significant(c)]
     calibration = calibrate(ctx, passing) if passing else None
     threshold = calibration.threshold if calibration else SIGNIFICANT_DBIC
@@ -359,14 +360,19 @@ def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool) ->
     return out
 
 
-def _polish(ctx: _Context, cand: Candidate) -> None:
-    """Refit each unit by the study's own objective from the chi-square solution."""
+def _polish(ctx: _Context, cand: Candidate, converge: bool) -> None:
+    """Refit each unit by the study's own objective from the chi-square solution: to
+    convergence for a candidate that passes the fixed bar (its fit is the one the user
+    may accept), one step for the others (their ``value_after`` and stored fits then
+    stand within a step of the study objective's optimum; they are judged by the
+    chi-square fit, not by these)."""
     model_c = build(apply_effects(ctx.spec, [cand.effect]))
     starts = {f.unit: f.values for _, f in cand.pairs}
     per = "joint" if cand.joint else ctx.per
     effects = (*ctx.base_effects, cand.effect)
     cfg = fixed_cfg(ctx.cfg, cand.shared) if cand.shared else ctx.cfg
     fits = [f for _, f in refit(cfg, ctx.spectra, model_c, starts, per=per,
-                                seed=ctx.seed, effects=effects)]
+                                seed=ctx.seed, effects=effects,
+                                options={} if converge else {"maxiter": 1})]
     cand.fits = fits
     cand.value_after = float(sum(f.value for f in fits))

@@ -119,11 +119,12 @@ def clipped_start(model, values: dict) -> dict:
 
 
 def refit(cfg, spectra, model, starts: dict[str, dict], *, per=None, sessions=None,
-          optimizer="gradient", seed=1, effects=(), chi2: bool = False) -> list[tuple]:
+          optimizer="gradient", seed=1, effects=(), chi2: bool = False,
+          options: dict | None = None) -> list[tuple]:
     """Fit each unit of ``model`` from its warm start: [(problem, FitRecord)].
 
     ``chi2`` fits by the search objective (inverse-variance weights) instead of the
-    study's own.
+    study's own; ``options`` are the optimiser's (e.g. ``maxiter``).
     """
     starts = {unit: clipped_start(model, values) for unit, values in starts.items()}
     extra = {"objective": SEARCH_OBJECTIVE, "weights": "inverse_variance"} if chi2 else {}
@@ -131,8 +132,8 @@ def refit(cfg, spectra, model, starts: dict[str, dict], *, per=None, sessions=No
     for i, (unit, problem) in enumerate(plan(cfg, spectra, model, per=per, sessions=sessions,
                                              starts=starts, **extra)):
         rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(i,)))
-        out.append((problem, run_fit(problem, optimizer=optimizer, options={}, seed=seed,
-                                     rng=rng, unit=unit, effects=tuple(effects))))
+        out.append((problem, run_fit(problem, optimizer=optimizer, options=dict(options or {}),
+                                     seed=seed, rng=rng, unit=unit, effects=tuple(effects))))
     return out
 
 

@@ -13,8 +13,9 @@ session's baseline already reached its noise floor).
 
 :class:`SharedProblem` stacks the units' problems over one vector
 ``[shared..., own of unit 1..., own of unit 2...]`` (the optimiser's Problem interface:
-names, bounds, x0, batched residuals and objective). After it is solved each unit is
-refitted with the shared values fixed (``fixed_cfg``), which gives the usual FitRecords.
+names, bounds, x0, batched residuals and objective). After it is solved each unit's
+FitRecord is made with the shared values fixed (``fixed_cfg``), one optimiser step from
+the stacked optimum.
 The saving of parameters bounds what sharing can gain: :func:`worth_sharing`.
 """
 
@@ -106,15 +107,18 @@ def fit_shared(cfg, spectra, model, starts: dict[str, dict], shared: list[str], 
                ) -> tuple[list[tuple], dict[str, float], float]:
     """Every unit of ``model`` fitted with the parameters ``shared`` in common, from
     ``starts`` ({unit: values}, each unit's own fit): ([(problem, FitRecord)] of each unit
-    refitted with the shared values fixed, those values, how many of them sit on a bound
-    of their range other than a null 0 (``judge.at_edge``))."""
+    made with the shared values fixed, one step from the stacked optimum; those values;
+    how many of them sit on a bound of their range other than a null 0
+    (``judge.at_edge``))."""
     free = plan(cfg, spectra, model, per=per, objective=objective, weights=weights,
                 starts=starts)
     xs = [np.array([starts[unit].get(n, x) for n, x in zip(p.names, p.x0)])
           for unit, p in free]
     stacked = SharedProblem([p for _, p in free], shared, xs)
     rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(11,)))
-    result = gradient.minimize(stacked, rng, x_start=stacked.x0)
+    # each unit's residuals depend on its own columns and the shared ones: a sparse
+    # Jacobian, whose trust-region steps lsmr solves without an SVD of every column
+    result = gradient.minimize(stacked, rng, x_start=stacked.x0, tr_solver="lsmr")
     values = stacked.values(result.x)
     edges = sum(at_edge(result.x[i], stacked.lower[i], stacked.upper[i])
                 for i in range(len(values)))
@@ -126,7 +130,9 @@ def fit_shared(cfg, spectra, model, starts: dict[str, dict], shared: list[str], 
         x, names = stacked.unit_x(result.x, u), stacked.problems[u].names
         start = np.clip(np.array([x[names.index(n)] for n in problem.names]),
                         problem.lower, problem.upper)
+        # the stacked optimum is each unit's own optimum given the shared values: one
+        # step makes its FitRecord (estimates, gof, verdict) without fitting it again
         out.append((problem, run_fit(problem, optimizer="gradient",
-                                     options={"x_start": start}, seed=seed, rng=rng,
-                                     unit=unit)))
+                                     options={"x_start": start, "maxiter": 1}, seed=seed,
+                                     rng=rng, unit=unit)))
     return out, values, edges

@@ -15,7 +15,7 @@ taken (one per iteration).
 from __future__ import annotations
 
 import numpy as np
-from scipy import optimize
+from scipy import optimize, sparse
 
 from seatfit.errors import FitError
 from seatfit.fit.optimizers.base import (
@@ -48,8 +48,17 @@ OPTIONS = {
     "xtol": Option(1e-12, positive_float, "relative step tolerance, scaled coordinates"),
     "gtol": Option(1e-10, positive_float, "gradient tolerance"),
     "diff_step": Option(1e-7, positive_float, "finite-difference step, scaled coordinates"),
+    "tr_solver": Option("exact", lambda k, v: _tr_solver(k, v),
+                        "exact (an SVD per step) | lsmr (a sparse Jacobian, iterative: for "
+                        "many parameters that each touch few residuals)"),
     "x_start": Option(None, optional(lambda k, v: np.asarray(v, dtype=float)), "start instead of problem.x0"),
 }
+
+
+def _tr_solver(key, v):
+    if v not in ("exact", "lsmr"):
+        raise choice_error(key, v, ("exact", "lsmr"), "trust-region solver")
+    return v
 
 
 class _StopAtMaxIter(Exception):
@@ -109,11 +118,11 @@ def _least_squares(ev: Evaluator, opts: dict, x_start: np.ndarray) -> OptimizeRe
         njev[0] += 1
         if njev[0] > opts["maxiter"]:
             raise _StopAtMaxIter
-        return J
+        return sparse.csr_matrix(J) if opts["tr_solver"] == "lsmr" else J
 
     try:
         res = optimize.least_squares(
-            fun, u0, jac=jac, bounds=(lo_u, hi_u), method="trf",
+            fun, u0, jac=jac, bounds=(lo_u, hi_u), method="trf", tr_solver=opts["tr_solver"],
             ftol=opts["ftol"], xtol=opts["xtol"], gtol=opts["gtol"], max_nfev=opts["max_nfev"],
             x_scale=1.0,
         )
