@@ -141,6 +141,15 @@ def test_gradient_least_squares_finds_rosenbrock_minimum():
     np.testing.assert_allclose(res.x, [1, 1], atol=1e-8)
 
 
+def test_gradient_with_the_lsmr_trust_region_solver_finds_the_same_minima():
+    """tr_solver=lsmr (a sparse Jacobian, no SVD) reaches the minima the exact solver
+    does: Rosenbrock's (1, 1), and the delay problem's truth from a far start."""
+    res = run("gradient", rosenbrock(), tr_solver="lsmr")
+    np.testing.assert_allclose(res.x, [1, 1], atol=1e-6)
+    res = run("gradient", delay_problem(x0=[5e4, 1000.0, 0.02]), tr_solver="lsmr")
+    np.testing.assert_allclose(res.x, DELAY_TRUTH, rtol=1e-6)
+
+
 def test_gradient_lbfgsb_without_residuals_finds_rosenbrock_minimum():
     res = run("gradient", rosenbrock(with_residuals=False), maxiter=500, max_nfev=5000)
     assert res.extra["method"] == "L-BFGS-B"
