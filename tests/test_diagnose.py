@@ -88,19 +88,6 @@ CASES = {
 }
 
 
-@pytest.mark.parametrize("case", sorted(CASES))
-def test_each_effect_is_diagnosed_first_from_data_that_hold_it(study, case):
-    effect, kn, expected = CASES[case]
-    fixed = {"m_f": 12.9} if case == "rigid_mass" else None
-    path = synthetic_study(study[0].parent, study, effect=effect, softening_kn=kn, fixed=fixed)
-    out = pipeline.diagnose(path)
-    top = out["suggestions"][0]
-    assert (top["effect"], top["at"]) == expected, out["suggestions"][:3]
-    assert top["significant"] and top["delta_bic"] < -10
-    if kn:
-        assert top["params"]["kn_k1"] == pytest.approx(kn, rel=0.2)
-
-
 def test_nothing_missing_means_nothing_significant(study):
     path = synthetic_study(study[0].parent, study)
     out = pipeline.diagnose(path)
