@@ -14,6 +14,7 @@ is stored.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -279,8 +280,9 @@ def _share(ctx: _Context, cand: Candidate) -> None:
     if cand.joint or ctx.per != "session" or len(cand.pairs) < 2:
         return
     added = [n for n in cand.pairs[0][0].names if n not in ctx.model.param_names]
-    if not worth_sharing(cand.delta_bic, len(cand.pairs), len(added), ctx.reference.n_eff,
-                         SIGNIFICANT_DBIC):
+    ref = ctx.reference
+    n_eff = ref.n if math.isnan(ref.n_eff) else ref.n_eff
+    if not worth_sharing(cand.delta_bic, len(cand.pairs), len(added), n_eff, SIGNIFICANT_DBIC):
         return
     model_c = build(apply_effects(ctx.spec, [cand.effect]))
     pairs, values, edges = fit_shared(ctx.cfg, ctx.spectra, model_c,
