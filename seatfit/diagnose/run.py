@@ -7,9 +7,10 @@ Candidates are searched and scored by chi-square: complex residuals in units of 
 error budget (``fit.budget``: the random error and the window's bias of the baseline
 model), also for a study whose objective compares moduli (``search.SEARCH_OBJECTIVE``).
 The baseline is first refitted that way (warm start), so baseline and candidates are
-compared on the same footing. Each candidate is
-then polished by the study's own objective, which gives ``value_after`` and the fit that
-is stored.
+compared on the same footing. A per-session candidate may also be fitted with its
+parameters shared by every session (:mod:`.shared`). Each candidate is then polished by
+the study's own objective (to convergence where it passes the fixed bar, one step
+otherwise), which gives ``value_after`` and the fit that is stored.
 """
 
 from __future__ import annotations
