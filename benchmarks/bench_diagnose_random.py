@@ -1,13 +1,17 @@
 """Does ``seatfit diagnose`` name a hidden effect it was never tuned for? (issue #19)
 
-Each study is drawn at random (diagnose_problems.py: a random lateral-3dof-B truth,
-band, noise level, and one hidden effect of random kind, place and size, visible but
-modest, or none), written as a study config and a store with its /spectra, fitted with
-the config's defaults (`multistart`, per session) and diagnosed, exactly as a user runs
-`seatfit fit` and `seatfit diagnose`. Printed:
+Each study is drawn at random (diagnose_problems.py: a random truth of the family's
+model -- lateral-3dof-B, foreaft-C or vertical-7dof --, band, noise level, and one
+hidden effect of random kind, place and size, visible but modest, or none), written as a
+study config and a store with its /spectra, fitted with the config's defaults
+(`multistart`, per session) and diagnosed, exactly as a user runs `seatfit fit` and
+`seatfit diagnose`. The apparent-mass families fit ``am`` by qe_complex; vertical7 fits
+the four IMU transmissibilities of configs/vertical-7dof.yaml (head, trunk, thigh, leg)
+as that config does (nie on the moduli). Printed:
 
 * the confusion matrix: hidden effect (kind) x top significant suggestion (kind, or
-  "none"), and how often the top suggestion also names the right place;
+  "none"), and how often the top suggestion also names the right place (a link: the
+  right body; whether its far end and direction agree too is counted apart);
 * the key parameter's error where the top suggestion is right (f0, k, mass, delay, loss
   factor; softening: the fitted kn against the one hidden);
 * the false-alarm rate on the controls (a significant suggestion where nothing is hidden);
@@ -16,8 +20,8 @@ the config's defaults (`multistart`, per session) and diagnosed, exactly as a us
   sessions (a joint fit) can find it;
 * time per study and candidate fits.
 
-Run: python benchmarks/bench_diagnose_random.py [--family lateral|foreaft] [--studies 12]
-     [--seed 0] [--out JSON]
+Run: python benchmarks/bench_diagnose_random.py [--family lateral|foreaft|vertical7]
+     [--studies 12] [--seed 0] [--out JSON]
 The issue's target: >= 60 studies; right effect and place in >= 90 %, key parameter
 within 15 %; controls clean in >= 95 %.
 """
@@ -37,63 +41,101 @@ import yaml
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from diagnose_problems import (FAMILIES, KINDS, MAGNITUDES, DiagnoseStudy, draw,  # noqa: E402
-                               fixed_masses)
+from diagnose_problems import (FAMILIES, MAGNITUDES, DiagnoseStudy, draw,  # noqa: E402
+                               fixed_masses, link_agrees)
 from seatfit.models.spec import load_model                          # noqa: E402
 from seatfit import pipeline                                        # noqa: E402
 from seatfit.config import load_config                              # noqa: E402
 from seatfit.io.store import transaction, write_provenance          # noqa: E402
 from seatfit.stages.records import write_spectra                    # noqa: E402
 
-SAMPLE = HERE.parent / "sample_data" / "lateral" / "data"
+SAMPLE = HERE.parent / "sample_data"
+# per family: the log the config's sessions name (a sample file: the stages read only the
+# store here, its paths need only exist), its time column and each channel's column
+LOGS = {
+    "lateral": ("plate", "lateral/data/s01-e{}_plate.csv.gz", "t_s",
+                {"seat_acc": ("Ay_plate", "m/s^2"), "seat_force": ("Fy_total", "N")}),
+    "vertical7": ("imu", "vertical/data/s01-e{}_imu.csv.gz", "time",      # as the shipped
+                  {"seat_acc": ("seat_z", "g"), "head_acc": ("head_z", "g"),   # config
+                   "chest_acc": ("trunk_z", "g"), "thigh_acc": ("thigh_z", "g"),
+                   "leg_acc": ("leg_z", "g")}),
+}
+LOGS["foreaft"] = LOGS["lateral"]
+
+
+def _log_path(pattern: str, i: int) -> Path:
+    """Session i's sample log, the last one where the sample has fewer sessions."""
+    for n in range(i + 1, 0, -1):
+        if (SAMPLE / pattern.format(n)).exists():
+            return SAMPLE / pattern.format(n)
+    raise FileNotFoundError(SAMPLE / pattern.format(1))
 
 
 def write_study(study: DiagnoseStudy, folder: Path) -> Path:
     """The study config (three sessions of one subject, the sample logs' paths: the
-    stages read only the store here) and a store holding the study's /spectra."""
+    stages read only the store here; each fitted quantity declared with its channels, so
+    a channel delay resolves) and a store holding the study's /spectra."""
+    family = FAMILIES[study.family]
+    log, pattern, time_column, columns = LOGS[study.family]
     sessions = [{"id": sid, "subject": "s01", "magnitude": m,
-                 "logs": {"plate": {"path": str(SAMPLE / f"s01-e{i + 1}_plate.csv.gz"),
-                                    "time": "t_s"}}}
+                 "logs": {log: {"path": str(_log_path(pattern, i)), "time": time_column}}}
                 for i, (sid, m) in enumerate(zip(study.spectra, MAGNITUDES))]
+    quantities = []
+    for q in family.quantities:
+        if q.kind == "apparent_mass":
+            quantities.append({"name": q.name, "kind": q.kind, "force": q.output,
+                               "acceleration": q.input, "plate_mass_kg": 0.0})
+        else:
+            quantities.append({"name": q.name, "kind": q.kind, "input": q.input,
+                               "output": q.output})
+    fit = {"targets": [q.name for q in family.quantities], "objective": family.objective}
+    if family.objective_options:
+        fit["objective_options"] = dict(family.objective_options)
     config = {
         "study": f"random-{study.index}", "output": str(folder / "store.h5"),
         "sessions": sessions,
-        "channels": {"seat_acc": {"log": "plate", "column": "Ay_plate", "units": "m/s^2"},
-                     "seat_force": {"log": "plate", "column": "Fy_total", "units": "N"}},
+        "channels": {c: {"log": log, "column": col, "units": u}
+                     for c, (col, u) in columns.items()},
         "estimate": {"window": "hann", "segment_s": 8.0, "overlap": 0.5, "estimator": "H1",
                      "detrend": "constant", "band_hz": [0.25, float(study.f_hi)],
-                     "quantities": [{"name": "am", "kind": "apparent_mass",
-                                     "force": "seat_force", "acceleration": "seat_acc",
-                                     "plate_mass_kg": 0.0}]},
+                     "quantities": quantities},
         "model": {"name": study.model,
                   "fixed": {m: float(study.truth[m]) for m in fixed_masses(load_model(study.model))}},
-        "fit": {"targets": ["am"], "objective": "qe_complex", "seed": 3, "per": "session"},
+        "fit": {**fit, "seed": 3, "per": "session"},
     }
     path = folder / "study.yaml"
     path.write_text(yaml.safe_dump(config, sort_keys=False))
     cfg = load_config(path)
     with transaction(cfg.output, study=cfg.study, config_text=cfg.text) as f:
-        write_spectra(f, {sid: {"am": (frf, {}, None)} for sid, frf in study.spectra.items()})
+        write_spectra(f, {sid: {q: (frf, {}, None) for q, frf in by_q.items()}
+                          for sid, by_q in study.spectra.items()})
         write_provenance(f, "estimate", [path], cfg.fit.seed, ["bench_diagnose_random"])
     return path
 
 
 def key_error(study: DiagnoseStudy, top: dict) -> float | None:
     """Relative error of the top suggestion's key parameter, where it names the hidden
-    effect and place."""
-    e = study.effect
-    name = {"attached_mass": "f0_hz", "link": f"k_l_{e['at']}", "rigid_mass": "m_rigid",
-            "delay": f"tau_{e['at']}", "hysteretic_damping": f"eta_{e['at']}",
-            "softening": f"kn_{e['at']}"}[e["effect"]]
+    effect and place (its parameters are named by diagnose's place, ``study.at``)."""
+    e, at = study.effect, study.at
+    name = {"attached_mass": "f0_hz", "link": f"k_l_{at}", "rigid_mass": "m_rigid",
+            "delay": f"tau_{at}", "hysteretic_damping": f"eta_{at}",
+            "softening": f"kn_{at}"}[e["effect"]]
     truth = e["kn"] if e["effect"] == "softening" else e.get(
         {"attached_mass": "f0_hz", "link": "k", "rigid_mass": "mass_kg", "delay": "tau_s",
          "hysteretic_damping": "eta"}[e["effect"]])
     fitted = top["params"].get(name)
     if e["effect"] == "attached_mass":
         p = top["params"]
-        k, m = p.get(f"k_a_{e['at']}"), p.get(f"m_a_{e['at']}")
+        k, m = p.get(f"k_a_{at}"), p.get(f"m_a_{at}")
         fitted = None if not (k and m) else (k / m) ** 0.5 / (2 * 3.141592653589793)
     return None if fitted is None else abs(fitted / truth - 1)
+
+
+def _link(effect: dict | None) -> str:
+    """A link's far end and direction ('' for a chain's or no link)."""
+    if not effect or effect.get("direction") is None:
+        return ""
+    return f"{effect.get('to') or 'ground'} {effect['direction']}"
 
 
 def run_one(study: DiagnoseStudy) -> dict:
@@ -101,6 +143,7 @@ def run_one(study: DiagnoseStudy) -> dict:
         path = write_study(study, Path(tmp))
         t0 = time.perf_counter()
         fits = pipeline.fit(path)
+        t_fit = time.perf_counter() - t0
         out = pipeline.diagnose(path)
         wall = time.perf_counter() - t0
     # the baseline fits' verdicts: an effect the base model absorbs leaves nothing to find
@@ -109,18 +152,26 @@ def run_one(study: DiagnoseStudy) -> dict:
     top = significant[0] if significant else None
     found = "none" if top is None else f"{top['effect']} at {top['at']}"
     right = found == study.hidden
+    hidden_kind = "none" if study.effect is None else study.effect["effect"]
+    # a link at the right body: do its far end and direction agree too (planar)?
+    spec = load_model(study.model)
+    excitation = spec.excitation if spec.planar else None
+    link_right = (link_agrees(study.effect, top, excitation)
+                  if right and hidden_kind == "link" else None)
     return {"index": study.index, "hidden": study.hidden, "found": found,
-            "hidden_kind": "none" if study.effect is None else study.effect["effect"],
+            "hidden_link": _link(study.effect), "found_link": _link(top),
+            "hidden_kind": hidden_kind,
             "found_kind": "none" if top is None else top["effect"],
-            "right": right, "change": study.change, "noise": study.noise, "f_hi": study.f_hi,
+            "right": right, "link_right": link_right, "change": study.change,
+            "noise": study.noise, "f_hi": study.f_hi,
             "key_error": key_error(study, top) if right and study.effect else None,
             "delta_bic": None if top is None else top["delta_bic"],
             "candidates": len(out["suggestions"]), "baseline_at_floor": f"{floor}/{len(fits)}",
-            "wall_s": wall}
+            "fit_s": t_fit, "wall_s": wall}
 
 
-def print_summary(rows: list[dict]) -> None:
-    kinds = list(KINDS)
+def print_summary(rows: list[dict], kinds=None) -> None:
+    kinds = list(kinds or FAMILIES["lateral"].kinds)
     found_kinds = kinds + sorted({r["found_kind"] for r in rows} - set(kinds))
     counts = Counter((r["hidden_kind"], r["found_kind"]) for r in rows)
     width = max(len(k) for k in found_kinds) + 1
@@ -137,14 +188,20 @@ def print_summary(rows: list[dict]) -> None:
         print(f"hidden effects: {len(right)} of {len(hidden)} named with their place "
               f"({100 * len(right) / len(hidden):.0f} %); key parameter within 15 %: "
               f"{len(within)} of {len(right)}")
+        links = [r for r in right if r["link_right"] is not None and r["hidden_link"]]
+        if links:
+            pairs = ", ".join(f"{r['hidden_link']} -> {r['found_link']}" for r in links)
+            print(f"links at the right body: far end and direction right too in "
+                  f"{sum(r['link_right'] for r in links)} of {len(links)} ({pairs})")
     if controls:
         alarms = [r for r in controls if r["found_kind"] != "none"]
         print(f"controls: {len(alarms)} of {len(controls)} with a significant suggestion "
               f"(false alarms: {', '.join(r['found'] for r in alarms) or 'none'})")
     walls = sorted(r["wall_s"] for r in rows)
+    fits = sorted(r["fit_s"] for r in rows)
     print(f"time per study (fit + diagnose): median {walls[len(walls) // 2]:.0f} s, "
-          f"max {walls[-1]:.0f} s; candidates per diagnosis: "
-          f"{sorted({r['candidates'] for r in rows})}")
+          f"max {walls[-1]:.0f} s (the baseline fit: median {fits[len(fits) // 2]:.0f} s); "
+          f"candidates per diagnosis: {sorted({r['candidates'] for r in rows})}")
 
 
 def main(argv=None) -> None:
@@ -160,10 +217,13 @@ def main(argv=None) -> None:
         row = run_one(study)
         rows.append(row)
         key = "" if row["key_error"] is None else f"  key off {100 * row['key_error']:.1f} %"
+        link = "" if row["link_right"] is None else \
+            f"  ({row['hidden_link']} -> {row['found_link']})"
         print(f"{i:3d}  hidden {row['hidden']:<28} change {100 * row['change']:4.1f} %  "
               f"baseline at floor {row['baseline_at_floor']}  found {row['found']:<28} "
-              f"{'right' if row['right'] else 'WRONG'}{key}  {row['wall_s']:.0f} s", flush=True)
-    print_summary(rows)
+              f"{'right' if row['right'] else 'WRONG'}{link}{key}  {row['wall_s']:.0f} s",
+              flush=True)
+    print_summary(rows, FAMILIES[args.family].kinds)
     if args.out:
         args.out.write_text(json.dumps(rows, indent=1))
 
