@@ -42,17 +42,18 @@ from seatfit.models.mechanism import build
 from seatfit.models.spec import load_model
 
 
-def oracle(cfg, study, quantity: str = "am") -> dict:
+def oracle(cfg, study) -> dict:
     """{"identifiable", "chi2_bias", "size_sigma", "penalty"} of a study whose
-    noiseless responses are ``study.clean`` ({session: H}); module docstring."""
+    noiseless responses are ``study.clean`` ({session: {quantity: H}}); module
+    docstring."""
     if study.effect is None:
         return {"identifiable": False, "chi2_bias": 0.0, "size_sigma": 0.0, "penalty": 0.0}
     spec = load_model(study.model)
     base = build(spec)
     with_effect = build(apply_effects(spec, [study.effect]))
     n_added = sum(1 for n in with_effect.param_names if n not in base.param_names)
-    clean = {sid: {quantity: replace(frf, H=np.asarray(study.clean[sid]))}
-             for sid, frf in study.spectra.items()}
+    clean = {sid: {q: replace(frf, H=np.asarray(study.clean[sid][q]))
+                   for q, frf in by_q.items()} for sid, by_q in study.spectra.items()}
     per = "joint" if study.effect["effect"] == "softening" else "session"
     truth = {n: v for n, v in study.truth.items() if n in base.param_names}
     units = plan(cfg, clean, base, per=per, starts={"*": truth}, objective=SEARCH_OBJECTIVE,
