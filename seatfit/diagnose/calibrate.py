@@ -41,7 +41,7 @@ from ..effects import apply_effects
 from ..fit.metrics import SIGNIFICANT_DBIC
 from ..models.mechanism import build
 from ..spectral.independence import bin_correlation
-from .search import SEARCH_OBJECTIVE, refit, score_fits
+from .search import SEARCH_OBJECTIVE, SEARCH_OPTIONS, refit, score_fits
 from .shared import fit_shared
 
 MIN_REPLICATES = 2             # replicates drawn before a decision may be settled
@@ -143,7 +143,8 @@ def calibrate(ctx, passing: list) -> Calibration:
                 if c.shared:            # kept shared on the data: shared here too
                     pairs, values, _ = fit_shared(
                         ctx.cfg, rep, model_c, starts, list(c.shared), per=per,
-                        seed=ctx.seed, objective=SEARCH_OBJECTIVE, weights="inverse_variance")
+                        seed=ctx.seed, objective=SEARCH_OBJECTIVE, weights="inverse_variance",
+                        options=SEARCH_OPTIONS)
                     bic = score_fits(pairs, len(values)).bic
                 else:
                     bic = score_fits(refit(ctx.cfg, rep, model_c, starts, per=per,

@@ -29,7 +29,7 @@ from ..models.mechanism import build
 from ..models.spec import load_model
 from .calibrate import Calibration, calibrate
 from .holdout import HoldOut
-from .judge import MIN_EFFECT_SIGMA, ambiguity, effect_size, implausible
+from .judge import AMBIGUOUS_DBIC, MIN_EFFECT_SIGMA, ambiguity, effect_size, implausible
 from .residuals import Failure, find_failures
 from .shared import fit_shared, fixed_cfg, worth_sharing
 from ..fit.metrics import SIGNIFICANT_DBIC
@@ -37,7 +37,7 @@ from ..config import DEFAULT_OPTIMIZER
 from .candidates import (candidates, config_entry, softening_guess, softening_starts,
                          trends, variants)
 from .search import (Candidate, Score, clipped_start, fit_values, mean_values, refit,
-                     score_fits, SEARCH_OBJECTIVE)
+                     score_fits, SEARCH_OBJECTIVE, SEARCH_OPTIONS)
 
 EXPLORE = 2      # candidates refitted from many starts after the first ranking
 
@@ -205,8 +205,14 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
         _search(ctx, cand, explore=False)
     for cand in [c for c in sorted(cands, key=lambda c: c.delta_bic) if not c.joint][:EXPLORE]:
         _search(ctx, cand, explore=True)
-    for cand in cands:
-        _share(ctx, cand)
+    # best first: a candidate that even shared could not come within AMBIGUOUS_DBIC of
+    # the best plausible one so far can change neither the top suggestion nor its rivals
+    best = math.inf
+    for cand in sorted(cands, key=lambda c: c.delta_bic):
+        _share(ctx, cand, min(SIGNIFICANT_DBIC, best + AMBIGUOUS_DBIC))
+        if implausible(cand.name, cand.at, [f for _, f in cand.pairs], spec, ctx.base_start,
+                       ctx.band) is None:
+            best = min(best, cand.delta_bic)
     holdout = HoldOut(cfg, spectra, seed)
     for i, cand in enumerate(cands):
         searched = [f for _, f in cand.pairs]
@@ -274,22 +280,23 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
     cand.params = {n: float(np.mean([f.params[n].value for _, f in pairs])) for n in added}
 
 
-def _share(ctx: _Context, cand: Candidate) -> None:
+def _share(ctx: _Context, cand: Candidate, below: float) -> None:
     """Refit a per-session candidate with its effect shared by every session
-    (:mod:`.shared`) where that could make it significant, and keep it if its BIC is
-    lower (and no shared value sits on a bound of its range)."""
+    (:mod:`.shared`) where that could bring its ΔBIC under ``below``
+    (:func:`.shared.worth_sharing`), and keep it if its BIC is lower (and no shared value
+    sits on a bound of its range)."""
     if cand.joint or ctx.per != "session" or len(cand.pairs) < 2:
         return
     added = [n for n in cand.pairs[0][0].names if n not in ctx.model.param_names]
     ref = ctx.reference
     n_eff = ref.n if math.isnan(ref.n_eff) else ref.n_eff
-    if not worth_sharing(cand.delta_bic, len(cand.pairs), len(added), n_eff, SIGNIFICANT_DBIC):
+    if not worth_sharing(cand.delta_bic, len(cand.pairs), len(added), n_eff, below):
         return
     model_c = build(apply_effects(ctx.spec, [cand.effect]))
     pairs, values, edges = fit_shared(ctx.cfg, ctx.spectra, model_c,
                                       {f.unit: f.values for _, f in cand.pairs}, added,
                                       per=ctx.per, seed=ctx.seed, objective=SEARCH_OBJECTIVE,
-                                      weights="inverse_variance")
+                                      weights="inverse_variance", options=SEARCH_OPTIONS)
     delta = score_fits(pairs, len(values)).bic - ctx.reference.bic
     if edges == 0 and delta < cand.delta_bic:
         cand.pairs, cand.shared, cand.delta_bic, cand.params = pairs, values, delta, values
@@ -346,7 +353,7 @@ def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool) ->
         best = None
         for start in starts:
             x = np.array([start[n] for n in problem.names])
-            fit = run_fit(problem, optimizer="gradient", options={"x_start": x},
+            fit = run_fit(problem, optimizer="gradient", options={"x_start": x, **SEARCH_OPTIONS},
                           seed=ctx.seed, rng=rng, unit=unit)
             if best is None or _preferred(ctx, cand, fit, best[1]):
                 best = (problem, fit)

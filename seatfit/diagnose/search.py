@@ -41,6 +41,10 @@ from ..fit.verdict import independent_count, scaled_residuals
 # the study's own objective. Every estimate measures the phase, and an effect that shows
 # in it (a channel delay) must count even when the study fits moduli.
 SEARCH_OBJECTIVE = "qe_complex"
+# ... and the gradient's tolerance for those fits: they are compared by ΔBIC, read to 0.1,
+# and a relative change of 1e-8 of a chi-square of N ~ 1e2-1e4 is below 1e-4 of it (the
+# study's own fits keep the stricter default; a change within it of the demo's ΔBICs)
+SEARCH_OPTIONS = {"ftol": 1e-8}
 
 
 @dataclass
@@ -123,11 +127,12 @@ def refit(cfg, spectra, model, starts: dict[str, dict], *, per=None, sessions=No
           options: dict | None = None) -> list[tuple]:
     """Fit each unit of ``model`` from its warm start: [(problem, FitRecord)].
 
-    ``chi2`` fits by the search objective (inverse-variance weights) instead of the
-    study's own; ``options`` are the optimiser's (e.g. ``maxiter``).
+    ``chi2`` fits by the search objective (inverse-variance weights, SEARCH_OPTIONS)
+    instead of the study's own; ``options`` are the optimiser's (e.g. ``maxiter``).
     """
     starts = {unit: clipped_start(model, values) for unit, values in starts.items()}
     extra = {"objective": SEARCH_OBJECTIVE, "weights": "inverse_variance"} if chi2 else {}
+    options = {**(SEARCH_OPTIONS if chi2 else {}), **(options or {})}
     out = []
     for i, (unit, problem) in enumerate(plan(cfg, spectra, model, per=per, sessions=sessions,
                                              starts=starts, **extra)):

@@ -103,22 +103,24 @@ def fixed_cfg(cfg, values: dict[str, float]):
 
 
 def fit_shared(cfg, spectra, model, starts: dict[str, dict], shared: list[str], *,
-               per: str, seed: int, objective: str, weights: str
+               per: str, seed: int, objective: str, weights: str, options: dict | None = None
                ) -> tuple[list[tuple], dict[str, float], float]:
     """Every unit of ``model`` fitted with the parameters ``shared`` in common, from
     ``starts`` ({unit: values}, each unit's own fit): ([(problem, FitRecord)] of each unit
     made with the shared values fixed, one step from the stacked optimum; those values;
     how many of them sit on a bound of their range other than a null 0
-    (``judge.at_edge``))."""
+    (``judge.at_edge``)); ``options`` the stacked fit's (the gradient's)."""
+    options = dict(options or {})
     free = plan(cfg, spectra, model, per=per, objective=objective, weights=weights,
                 starts=starts)
     xs = [np.array([starts[unit].get(n, x) for n, x in zip(p.names, p.x0)])
           for unit, p in free]
     stacked = SharedProblem([p for _, p in free], shared, xs)
     rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(11,)))
-    # each unit's residuals depend on its own columns and the shared ones: a sparse
-    # Jacobian, whose trust-region steps lsmr solves without an SVD of every column
-    result = gradient.minimize(stacked, rng, x_start=stacked.x0, tr_solver="lsmr")
+    # the exact trust-region solver (an SVD per step): lsmr's inexact steps on this
+    # sparse Jacobian took the 100 iterations allowed where the exact ones converge in
+    # 5-40 (the demo's calibration: 0.2-3 s against 2.3-4.6 s a fit)
+    result = gradient.minimize(stacked, rng, x_start=stacked.x0, **options)
     values = stacked.values(result.x)
     edges = sum(at_edge(result.x[i], stacked.lower[i], stacked.upper[i])
                 for i in range(len(values)))

@@ -131,8 +131,9 @@ def independent_count(problem, n_residuals: int) -> float:
     return n_residuals * independent_fraction(problem)
 
 
-def optimality(problem, x: np.ndarray, rel_step: float = 1e-7) -> float:
-    """Relative decrease of Σr² a bounded Gauss-Newton step from ``x`` gives.
+def optimality(problem, x: np.ndarray, rel_step: float = 1e-7, residuals=None) -> float:
+    """Relative decrease of Σr² a bounded Gauss-Newton step from ``x`` gives; ``r`` the
+    problem's residuals, or ``residuals(problem, X)`` where given (the scaled ones).
 
     Forward differences in box coordinates (one batched call of n + 1 sets). Parameters
     held at a bound by the gradient (at 0 with ∂Σr²/∂u > 0, at 1 with < 0) are left out;
@@ -150,7 +151,10 @@ def optimality(problem, x: np.ndarray, rel_step: float = 1e-7) -> float:
     def to_x(U):
         return np.where(finite, box.to_x(np.where(finite, U, 0.5)), U * scale)
 
-    r, J = fd_jacobian(lambda U: np.asarray(problem.residuals(to_x(U)), dtype=float), u,
+    def res(X):
+        return problem.residuals(X) if residuals is None else residuals(problem, X)
+
+    r, J = fd_jacobian(lambda U: np.asarray(res(to_x(U)), dtype=float), u,
                        np.where(finite, 0.0, -np.inf), np.where(finite, 1.0, np.inf),
                        abs_step=rel_step)
     ssr = float(r @ r)
@@ -168,7 +172,7 @@ def optimality(problem, x: np.ndarray, rel_step: float = 1e-7) -> float:
     # at a minimum, where no step lowers the sum of squares
     lo_u, hi_u = np.where(finite, 0.0, -np.inf), np.where(finite, 1.0, np.inf)
     trial = np.clip(u + STEP_FRACTIONS[:, None] * delta, lo_u, hi_u)
-    R = np.asarray(problem.residuals(to_x(trial)), dtype=float)
+    R = np.asarray(res(to_x(trial)), dtype=float)
     with np.errstate(invalid="ignore", over="ignore"):
         lowest = np.where(np.isfinite(R).all(axis=1), np.sum(R ** 2, axis=1), np.inf).min()
     return float(max(0.0, (ssr - lowest) / ssr))
@@ -178,7 +182,11 @@ def chi2_refit(problem, x: np.ndarray) -> np.ndarray:
     """The parameters of least chi-square next to ``x``: a local least-squares refit of
     the scaled residuals from ``x``. A study's objective may weight the frequencies
     otherwise (unweighted QE), and its optimum then has a larger chi-square than the
-    model can reach; the noise floor judges the model, so it is judged here."""
+    model can reach; the noise floor judges the model, so it is judged here. A fit that
+    is already there (a chi-square fit: a Gauss-Newton step of the scaled residuals gains
+    less than ``OPTIMALITY_RTOL``) is kept as it is."""
+    if optimality(problem, x, residuals=scaled_residuals) <= OPTIMALITY_RTOL:
+        return np.asarray(x, dtype=float)
     from .optimizers import ArrayProblem, minimize   # the optimisers import this module's kin
 
     def residuals(X):
