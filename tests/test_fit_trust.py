@@ -182,3 +182,28 @@ def test_optimality_is_the_decrease_a_gauss_newton_step_gives():
     f, f_star = np.sum(residuals(x[None]) ** 2), np.sum(residuals(x_star[None]) ** 2)
     assert verdict.optimality(p, x) == pytest.approx(1 - f_star / f, rel=1e-6)
     assert verdict.optimality(p, x_star) <= 1e-12
+
+
+def test_the_noise_floor_refit_keeps_a_chi_square_optimum_and_improves_another_fit():
+    """The noise floor is judged at the chi-square optimum next to a fit: a fit already
+    there (found here by scipy's least_squares on the scaled residuals) is kept as it is,
+    and an unweighted QE fit (whose optimum weights frequencies otherwise) is moved to a
+    chi-square no higher than its own and within 0.1 % of scipy's."""
+    from scipy.optimize import least_squares
+    from seatfit.fit import verdict
+
+    truth = MODEL.defaults * np.linspace(0.85, 1.15, len(NAMES))
+    p = problem(noisy_frf(am(MODEL, dict(zip(NAMES, truth))), seed=21))
+
+    def chi2(x):
+        r = verdict.scaled_residuals(p, x)
+        return float(r @ r)
+
+    best = least_squares(lambda x: verdict.scaled_residuals(p, x), truth, x_scale="jac",
+                         bounds=(p.lower, p.upper), ftol=1e-15, xtol=1e-15, gtol=1e-15)
+    assert np.array_equal(verdict.chi2_refit(p, best.x), best.x)
+    qe = optimizers.minimize("gradient", p, np.random.default_rng(0), x_start=truth).x
+    moved = verdict.chi2_refit(p, qe)
+    assert chi2(best.x) < chi2(qe)            # the QE optimum is not the chi-square one
+    assert chi2(moved) <= chi2(qe)
+    assert chi2(moved) == pytest.approx(chi2(best.x), rel=1e-3)
