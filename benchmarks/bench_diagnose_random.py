@@ -221,10 +221,20 @@ def main(argv=None) -> None:
     parser.add_argument("--studies", type=int, default=12)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--family", choices=sorted(FAMILIES), default="lateral")
-    parser.add_argument("--out", type=Path, help="write every study's row as JSON")
+    parser.add_argument("--first", type=int, default=0,
+                        help="index of the first study (a family split over several runs)")
+    parser.add_argument("--out", type=Path,
+                        help="write every study's row as JSON (after each study)")
+    parser.add_argument("--summarize", type=Path, nargs="+", metavar="JSON",
+                        help="print the summary of rows written by --out (several runs "
+                             "of one family together) and exit")
     args = parser.parse_args(argv)
+    if args.summarize:
+        rows = [r for path in args.summarize for r in json.loads(path.read_text())]
+        print_summary(sorted(rows, key=lambda r: r["index"]), FAMILIES[args.family].kinds)
+        return
     rows = []
-    for i in range(args.studies):
+    for i in range(args.first, args.first + args.studies):
         study = draw(args.seed, i, args.family)
         row = run_one(study)
         rows.append(row)
@@ -236,9 +246,9 @@ def main(argv=None) -> None:
               f"{'identifiable' if row['identifiable'] else 'absorbed':<12}  found {row['found']:<28} "
               f"{'right' if row['right'] else 'WRONG'}{link}{key}  {row['wall_s']:.0f} s",
               flush=True)
+        if args.out:
+            args.out.write_text(json.dumps(rows, indent=1))
     print_summary(rows, FAMILIES[args.family].kinds)
-    if args.out:
-        args.out.write_text(json.dumps(rows, indent=1))
 
 
 if __name__ == "__main__":
