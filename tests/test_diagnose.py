@@ -116,7 +116,7 @@ def test_json_output_has_exactly_the_documented_shape(tmp_path, study_template):
     for s in out["suggestions"]:
         assert set(s) == {"effect", "at", "to", "direction", "params", "value_before", "value_after", "reduction",
                           "delta_bic", "effect_size_sigma", "implausible", "ambiguous", "shared",
-                          "significant"}
+                          "dominated", "significant"}
         assert isinstance(s["significant"], bool) and isinstance(s["params"], dict)
         assert not (s["significant"] and s["implausible"])
     # best first, the implausible after every plausible one
@@ -213,5 +213,5 @@ def test_a_baseline_that_stopped_early_is_refitted_before_any_effect_is_judged(s
     out = pipeline.diagnose(path)
     b = out["baseline"]
     assert len(b["refits"]) == 3 and all(r["after"] < 0.99 * r["before"] for r in b["refits"])
-    assert "the baseline had not converged" in b["note"]
+    assert "the stored baseline was not the best fit" in b["note"]
     assert not any(s["significant"] for s in out["suggestions"])

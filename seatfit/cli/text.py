@@ -119,7 +119,8 @@ def diagnosis(out: dict, notes: dict) -> str:
     lines = [f"[[Diagnosis]] baseline {b['objective']} = {_g(b['value'], 6)}"]
     if b.get("note"):
         lines.append(f"    {b['note']}:")
-        lines += [f"      {r['unit']}: {_g(r['before'], 6)} ({r['optimizer']}) -> {_g(r['after'], 6)}"
+        lines += [f"      {r['unit']}: {_g(r['before'], 6)} ({r['optimizer']}) -> "
+                  f"{_g(r['after'], 6)} ({r.get('how', 'the default strategy')})"
                   for r in b["refits"]]
     lines.append("[[Failures]]")
     if out["failures"]:
@@ -147,7 +148,8 @@ def diagnosis(out: dict, notes: dict) -> str:
              "significant")]
     for i, s in enumerate(out["suggestions"], 1):
         mark = "implausible" if s.get("implausible") else (
-            ("yes, ambiguous" if s.get("ambiguous") else "yes") if s["significant"] else "no")
+            ("yes, ambiguous" if s.get("ambiguous") else "yes") if s["significant"] else
+            "no, dominated" if s.get("dominated") else "no")
         rows.append((str(i), s["effect"], s["at"], _g(s["value_before"], 5),
                      _g(s["value_after"], 5), f"{100 * s['reduction']:.0f} %",
                      f"{s['delta_bic']:.1f}", _g(s.get("effect_size_sigma"), 3), mark))

@@ -247,6 +247,27 @@ def config_entry(candidate: Candidate) -> dict:
 SOFTENING_DROPS = (0.05, 0.15, 0.3)     # stiffness lost at the top level, as starts
 
 
+def top_stretch(model, spec, element: str, values: dict, problems) -> float:
+    """The largest rms stretch of ``element`` over the sessions (``problems``, each with
+    its input PSD) at ``values``; 0 where no session has an input PSD."""
+    P = np.array([[values.get(n, spec.parameters[n].value) for n in model.param_names]])
+    return max((float(stretch_rms(model, P, m.frf.freq_hz, m.frf.input_psd,
+                                  f"stretch_{element}")[0])
+                for p in problems for m in p.measured if m.frf.input_psd is not None),
+               default=0.0)
+
+
+def softening_kn_max(model, spec, element: str, values: dict, problems) -> float | None:
+    """An upper bound of kn from the data: the softening that takes all of twice the
+    baseline's stiffness at the top level's rms stretch (``top_stretch``), where the
+    effect's default (a 1 mm stretch halving the catalog stiffness) knows neither the
+    fitted stiffness nor the study's levels (None without a stretch)."""
+    sigma, k = top_stretch(model, spec, element, values, problems), values[spec.element(element).k]
+    if not (sigma > 0 and k > 0):
+        return None
+    return 2 * k / (2 * math.sqrt(2 / math.pi) * sigma)
+
+
 def softening_starts(model, spec, element: str, values: dict, problems) -> list[dict]:
     """Starts of a joint softening fit that span the plausible range: k_eq at the highest
     input level ``SOFTENING_DROPS`` below k0 (k_eq = k0 - 2 sqrt(2/pi) kn sigma, sigma the
@@ -254,10 +275,7 @@ def softening_starts(model, spec, element: str, values: dict, problems) -> list[
     the middle level keeps the baseline's stiffness. Where the per-session trend is weak
     (every session absorbed its own stiffness), a start at kn = 0 sits on the bound."""
     e = spec.element(element)
-    P = np.array([[values.get(n, spec.parameters[n].value) for n in model.param_names]])
-    sigma = max(float(stretch_rms(model, P, m.frf.freq_hz, m.frf.input_psd,
-                                  f"stretch_{element}")[0])
-                for p in problems for m in p.measured if m.frf.input_psd is not None)
+    sigma = top_stretch(model, spec, element, values, problems)
     k = values[e.k]
     if not (sigma > 0 and k > 0):
         return []

@@ -34,12 +34,13 @@ from .residuals import Failure, find_failures
 from .shared import fit_shared, fixed_cfg, worth_sharing
 from ..fit.metrics import SIGNIFICANT_DBIC
 from ..config import DEFAULT_OPTIMIZER
-from .candidates import (candidates, config_entry, softening_guess, softening_starts,
-                         trends, variants)
+from .candidates import (candidates, config_entry, softening_guess, softening_kn_max,
+                         softening_starts, trends, variants)
 from .search import (Candidate, Score, clipped_start, fit_values, mean_values, refit,
                      score_fits, SEARCH_OBJECTIVE, SEARCH_OPTIONS)
 
 EXPLORE = 2      # candidates refitted from many starts after the first ranking
+GLOBAL = 4       # candidates refitted by the default global strategy, at most
 
 
 @dataclass
@@ -59,8 +60,8 @@ class Diagnosis:
         """The one line that says the stored baseline was not the best fit (or None)."""
         if not self.refits:
             return None
-        return (f"the baseline had not converged: the default strategy ({DEFAULT_OPTIMIZER}) "
-                f"fits {len(self.refits)} unit(s) better; diagnosed from the better baseline")
+        return (f"the stored baseline was not the best fit: {len(self.refits)} unit(s) fit "
+                "better; diagnosed from the better baseline")
 
     @property
     def threshold(self) -> float:
@@ -79,6 +80,7 @@ class Diagnosis:
                 "reduction": 1.0 - c.value_after / c.value_before if c.value_before > 0 else 0.0,
                 "delta_bic": c.delta_bic, "effect_size_sigma": c.effect_size,
                 "implausible": c.implausible, "ambiguous": c.ambiguous,
+                "dominated": c.dominated,
                 "shared": bool(c.shared),
                 "significant": significant(c, self.threshold)}
                 for c in self.suggestions],
@@ -88,9 +90,29 @@ class Diagnosis:
 
 def significant(c: Candidate, threshold: float = SIGNIFICANT_DBIC) -> bool:
     """BIC falls by more than the threshold, the gain holds out of sample (where that can
-    be checked), the effect matters (``judge.effect_size``) and is physical."""
+    be checked), the effect matters (``judge.effect_size``), is physical, and no credible
+    rival explains the data strongly better (:func:`mark_dominated`)."""
     return (c.delta_bic < threshold and c.holds_out is not False
-            and c.effect_size >= MIN_EFFECT_SIGMA and c.implausible is None)
+            and c.effect_size >= MIN_EFFECT_SIGMA and c.implausible is None
+            and c.dominated is None)
+
+
+def mark_dominated(cands: list[Candidate]) -> None:
+    """Mark each candidate whose BIC is more than ``AMBIGUOUS_DBIC`` above the best
+    credible one's (physical, and holding out where that was checked): the data prefer
+    that rival by a Bayes factor over e^3, so the weaker one is not named, even where the
+    rival itself is too small to matter. A wrong effect that reshapes the model more
+    than the right one and gains less (a mass at the base fitted to a loss factor's
+    footprint) is then never the top suggestion."""
+    credible = [c for c in cands if c.implausible is None and c.holds_out is not False
+                and math.isfinite(c.delta_bic)]
+    if not credible:
+        return
+    best = min(credible, key=lambda c: c.delta_bic)
+    for c in cands:
+        gap = c.delta_bic - best.delta_bic
+        if c is not best and gap > AMBIGUOUS_DBIC:
+            c.dominated = f"{best.name} at {best.at} fits better (ΔBIC {gap:+.1f})"
 
 
 def baseline_per(fits: list[FitRecord]) -> str:
@@ -157,22 +179,62 @@ def converged_baseline(cfg, spectra, model, baseline: list[FitRecord], per: str,
                       unit=unit, effects=old.effects)
         if new.value < old.value * (1 - 1e-6):
             refits.append({"unit": unit, "before": old.value, "after": new.value,
-                           "optimizer": old.optimizer})
+                           "optimizer": old.optimizer, "how": "the default strategy"})
             out.append(new)
         else:
             out.append(old)
     return out, refits
 
 
+def _chi2_ratio(fit: FitRecord) -> float:
+    v = fit.verdict
+    return math.inf if v is None or v.chi2_ratio is None else float(v.chi2_ratio)
+
+
+def from_siblings(cfg, spectra, model, baseline: list[FitRecord], per: str, seed: int
+                  ) -> tuple[list[FitRecord], list[dict]]:
+    """Each unit whose fit misses its noise floor refitted (gradient) from the optimum of
+    every unit that fits better (a lower chi²/ν), the best kept where it is lower:
+    (fits, the units it improved). The sessions of a study are one body at several
+    magnitudes; a session that alone stops in another basin (its chi²/ν tens of times its
+    siblings') must not be read as a missing effect (issue #19's fore-aft control)."""
+    if len(baseline) < 2:
+        return baseline, []
+    by_unit = {f.unit: f for f in baseline}
+    out, refits = [], []
+    for i, (unit, problem) in enumerate(plan(cfg, spectra, model, per=per)):
+        best = old = by_unit[unit]
+        if old.verdict is None or old.verdict.noise_floor != "not reached":
+            out.append(old)
+            continue
+        rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(13, i)))
+        for other in baseline:
+            if other.unit == unit or not _chi2_ratio(other) < _chi2_ratio(old):
+                continue
+            x = np.clip([other.params[n].value for n in problem.names], problem.lower,
+                        problem.upper)
+            fit = run_fit(problem, optimizer="gradient", options={"x_start": x}, seed=seed,
+                          rng=rng, unit=unit, effects=old.effects)
+            if fit.value < best.value * (1 - 1e-6):
+                best, how = fit, f"gradient from {other.unit}'s optimum"
+        if best is not old:
+            refits.append({"unit": unit, "before": old.value, "after": best.value,
+                           "optimizer": old.optimizer, "how": how})
+        out.append(best)
+    return out, refits
+
+
 def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
              progress=None) -> Diagnosis:
     """Diagnose a baseline fit run (all its units) and rank the missing effects; the
-    baseline is first made sure of (:func:`converged_baseline`)."""
+    baseline is first made sure of (:func:`converged_baseline`, :func:`from_siblings`)."""
     base_fit = baseline[0]
     spec = apply_effects(load_model(base_fit.model), base_fit.effects)
     model = build(spec)
     per = baseline_per(baseline)
     baseline, refits = converged_baseline(cfg, spectra, model, baseline, per, seed)
+    baseline, better = from_siblings(cfg, spectra, model, baseline, per, seed)
+    refits = [r for r in refits if r["unit"] not in {b["unit"] for b in better}] + better
     by_unit = {f.unit: f for f in baseline}
     # judged against random error plus the estimator's blurring of the baseline model
     spectra = with_bias(spectra, [(p, fit_values(p, by_unit[u])) for u, p in
@@ -213,6 +275,7 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
         if implausible(cand.name, cand.at, [f for _, f in cand.pairs], spec, ctx.base_start,
                        ctx.band) is None:
             best = min(best, cand.delta_bic)
+    _globally(ctx, cands)
     holdout = HoldOut(cfg, spectra, seed)
     for i, cand in enumerate(cands):
         searched = [f for _, f in cand.pairs]
@@ -225,6 +288,8 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
                                        cand.pairs)
         cand.implausible = implausible(cand.name, cand.at, searched, spec, ctx.base_start,
                                        ctx.band)
+    mark_dominated(cands)
+    for cand in cands:
         _polish(ctx, cand, converge=significant(cand))
     passing = [c for c in cands if significant(c)]
     calibration = calibrate(ctx, passing) if passing else None
@@ -259,6 +324,12 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
         guess = softening_guess(model_c, spec_c, cand.at, ctx.baseline, sessions,
                                 ctx.cfg.sessions) or {}
         joint_base = ctx.joint_pairs[0][1].values
+        if "kn_max" not in cand.effect:     # kn's range from the study's own levels
+            kn_max = softening_kn_max(model_c, spec_c, cand.at, joint_base, sessions)
+            if kn_max:
+                cand.effect = {**cand.effect, "kn_max": kn_max}
+                spec_c = apply_effects(ctx.spec, [cand.effect])
+                model_c = build(spec_c)
         starts = [{**ctx.base_start, **guess},
                   *({**joint_base, **s} for s in softening_starts(
                       model_c, spec_c, cand.at, joint_base, sessions))]
@@ -278,6 +349,75 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
     cand.value_before = value_before
     added = [n for n in model_c.param_names if n not in ctx.model.param_names]
     cand.params = {n: float(np.mean([f.params[n].value for _, f in pairs])) for n in added}
+
+
+def _at_floor(cand: Candidate) -> bool:
+    """Whether every unit's chi-square fit of a candidate reaches its noise floor."""
+    return all(f.verdict is not None and f.verdict.noise_floor == "reached"
+               for _, f in cand.pairs)
+
+
+def _globally(ctx: _Context, cands: list[Candidate]) -> None:
+    """While the best plausible candidate leaves some unit above its noise floor, refit
+    the best candidate not yet refitted that passes the fixed bar by the default global
+    strategy (multistart over the box, each unit not at its floor), at most ``GLOBAL``.
+
+    The search's fits are local, from the baseline's optimum, and a baseline that
+    absorbed the missing effect into its own parameters can hold the right candidate in
+    another basin: a loss factor fitted locally gained ΔBIC -78 where its global fit
+    reaches the noise floor in every session, and a mass at the base (-224, above the
+    floor) was named instead. A candidate that explains the data to the noise floor
+    leaves nothing for another to gain but parameters, so the search stops there."""
+    tried: set[int] = set()
+    for _ in range(GLOBAL):
+        ranked = sorted(cands, key=lambda c: c.delta_bic)
+        plausible = [c for c in ranked if not _implausible_any(ctx, c)]
+        if plausible and _at_floor(plausible[0]):
+            return
+        todo = [c for c in ranked if id(c) not in tried and c.delta_bic < SIGNIFICANT_DBIC]
+        if not todo:
+            return
+        cand = todo[0]
+        tried.add(id(cand))
+        _global_refit(ctx, cand)
+
+
+def _implausible_any(ctx: _Context, cand: Candidate) -> bool:
+    return implausible(cand.name, cand.at, [f for _, f in cand.pairs], ctx.spec,
+                       ctx.base_start, ctx.band) is not None
+
+
+def _global_refit(ctx: _Context, cand: Candidate) -> None:
+    """A candidate's units not at their noise floor refitted by the default strategy
+    (own parameters, from their current values), each kept where preferred; rescored,
+    and shared again where that could pay (:func:`_share`)."""
+    model_c = build(apply_effects(ctx.spec, [cand.effect]))
+    per = "joint" if cand.joint else ctx.per
+    current = {f.unit: f for _, f in cand.pairs}
+    starts = {u: {**f.values, **cand.shared} for u, f in current.items()}
+    pairs = []
+    for i, (unit, problem) in enumerate(plan(ctx.cfg, ctx.spectra, model_c, per=per,
+                                             starts=starts, objective=SEARCH_OBJECTIVE,
+                                             weights="inverse_variance")):
+        old = current[unit]
+        if old.verdict is not None and old.verdict.noise_floor == "reached" and \
+                not cand.shared:
+            pairs.append((problem, old))
+            continue
+        rng = np.random.default_rng(np.random.SeedSequence(ctx.seed, spawn_key=(17, i)))
+        new = run_fit(problem, optimizer=DEFAULT_OPTIMIZER, options={}, seed=ctx.seed,
+                      rng=rng, unit=unit)
+        keep = cand.shared or _preferred(ctx, cand, new, old)
+        pairs.append((problem, new if keep else old))
+    s = score_fits(pairs)
+    reference = ctx.joint_ref if cand.joint else ctx.reference
+    delta = s.bic - reference.bic
+    if delta < cand.delta_bic:
+        cand.pairs, cand.shared, cand.delta_bic = pairs, {}, delta
+        added = [n for n in model_c.param_names if n not in ctx.model.param_names]
+        cand.params = {n: float(np.mean([f.params[n].value for _, f in pairs]))
+                       for n in added}
+        _share(ctx, cand, SIGNIFICANT_DBIC)
 
 
 def _share(ctx: _Context, cand: Candidate, below: float) -> None:

@@ -73,6 +73,7 @@ class Candidate:
     effect_size: float = math.nan      # judge.effect_size: band rms change, in sigma
     implausible: str | None = None     # why the fitted effect is not physical
     ambiguous: str | None = None       # the close rival(s), and what would separate them
+    dominated: str | None = None       # the credible rival the data strongly prefer
     params: dict = field(default_factory=dict)
     pairs: list = field(default_factory=list)   # [(problem, fit)] per unit
     shared: dict = field(default_factory=dict)  # effect values every session shares
