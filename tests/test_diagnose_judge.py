@@ -153,3 +153,27 @@ def test_the_window_bias_of_a_baseline_with_a_channel_delay_is_that_of_its_model
     delayed = bias([{"effect": "delay", "at": "seat_force", "tau_s": 0.01}])
     np.testing.assert_allclose(delayed, plain, rtol=1e-12)
     assert plain.max() > 0 and plain.max() < 0.05 * 50     # a blur, not the delay's change
+
+
+def test_a_candidate_the_data_strongly_disfavour_against_a_credible_rival_is_not_named():
+    """Kass & Raftery: 2 ln B > 6 is strong evidence. The best credible candidate (here
+    too small to matter, effect size 0.6 sigma) dominates a rival 54 BIC units above it,
+    which is then not significant; one within 6 units is not dominated; an implausible
+    or not-holding-out candidate dominates nothing."""
+    from seatfit.diagnose.run import mark_dominated, significant
+    from seatfit.diagnose.search import Candidate
+
+    def cand(name, at, dbic, size=2.0, implausible=None, holds_out=None):
+        return Candidate({"effect": name, "at": at}, delta_bic=dbic, effect_size=size,
+                         implausible=implausible, holds_out=holds_out)
+
+    small = cand("hysteretic_damping", "k3", -68.7, size=0.6)
+    far, near = cand("attached_mass", "base", -14.4), cand("rigid_mass", "base", -63.0)
+    wild = cand("attached_mass", "m3", -500.0, implausible="resonance outside the band")
+    overfit = cand("delay", "am", -400.0, holds_out=False)
+    cands = [small, far, near, wild, overfit]
+    mark_dominated(cands)
+    assert "hysteretic_damping at k3" in far.dominated and not significant(far)
+    assert near.dominated is None and significant(near)
+    assert small.dominated is None and not significant(small)      # too small itself
+    assert wild.dominated is None and overfit.dominated is None

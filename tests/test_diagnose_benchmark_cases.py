@@ -1,0 +1,60 @@
+"""Defects the randomised benchmark (benchmarks/bench_diagnose_random.py, fore-aft family,
+seed 0) showed, each on the study where it showed; the truth is the study's own drawn
+effect (benchmarks/diagnose_problems.py), which diagnose never sees:
+
+- study 3, a control whose first session's default fit stopped in another basin
+  (chi²/nu 109 where its siblings reach 0.94): a shared "attached mass" was named;
+- study 4, a loss factor at k1 that the local search fitted at ΔBIC -78 from the
+  baseline's optimum while its global fit reaches the noise floor: a mass at the base
+  (ΔBIC -224, above the floor) was named;
+- study 11, a softening of k3 whose kn (4.9e5 N/m²) lay above the effect's default
+  range (2.7e5: "a 1 mm stretch halves the catalog stiffness"): it sat on that bound,
+  implausible, and nothing was named.
+
+A file of its own: the suite's workers take a file each.
+"""
+
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+
+from bench_diagnose_random import write_study                  # noqa: E402
+from diagnose_problems import draw                             # noqa: E402
+from seatfit import pipeline                                   # noqa: E402
+
+
+def _diagnose(index, tmp_path):
+    study = draw(0, index, "foreaft")
+    path = write_study(study, tmp_path)
+    fits = pipeline.fit(path)
+    return study, fits, pipeline.diagnose(path)
+
+
+def test_a_control_with_one_session_in_another_basin_gets_no_suggestion(tmp_path):
+    study, fits, out = _diagnose(3, tmp_path)
+    assert study.effect is None
+    floors = [f["verdict"]["noise_floor"] for f in fits]
+    assert floors.count("not reached") == 1          # the defect's condition holds
+    assert not any(s["significant"] for s in out["suggestions"])
+    (refit,) = out["baseline"]["refits"]
+    assert refit["after"] < 0.1 * refit["before"] and "optimum" in refit["how"]
+
+
+def test_a_loss_factor_held_in_another_basin_is_found_by_the_global_refit(tmp_path):
+    study, _, out = _diagnose(4, tmp_path)
+    assert study.effect["effect"] == "hysteretic_damping" and study.effect["at"] == "k1"
+    top = next(s for s in out["suggestions"] if s["significant"])
+    assert (top["effect"], top["at"]) == ("hysteretic_damping", "k1")
+    assert top["params"]["eta_k1"] == pytest.approx(study.effect["eta"], rel=0.15)
+
+
+def test_a_softening_beyond_the_default_range_is_found(tmp_path):
+    study, _, out = _diagnose(11, tmp_path)
+    assert study.effect["effect"] == "softening" and study.effect["at"] == "k3"
+    top = out["suggestions"][0]
+    assert (top["effect"], top["at"]) == ("softening", "k3") and top["significant"]
+    assert top["implausible"] is None
+    assert top["params"]["kn_k3"] == pytest.approx(study.effect["kn"], rel=0.15)
