@@ -154,6 +154,9 @@ def run_one(study: DiagnoseStudy) -> dict:
     top = significant[0] if significant else None
     found = "none" if top is None else f"{top['effect']} at {top['at']}"
     right = found == study.hidden
+    # the hidden effect among the rivals diagnose names with the top as ambiguous
+    rivals = [s for s in significant if s.get("ambiguous")] if top and top.get("ambiguous") else []
+    among = not right and any(f"{s['effect']} at {s['at']}" == study.hidden for s in rivals)
     hidden_kind = "none" if study.effect is None else study.effect["effect"]
     # a link at the right body: do its far end and direction agree too (planar)?
     spec = load_model(study.model)
@@ -164,7 +167,7 @@ def run_one(study: DiagnoseStudy) -> dict:
             "hidden_link": _link(study.effect), "found_link": _link(top),
             "hidden_kind": hidden_kind,
             "found_kind": "none" if top is None else top["effect"],
-            "right": right, "link_right": link_right, "change": study.change,
+            "right": right, "ambiguous_right": among, "link_right": link_right, "change": study.change,
             "noise": study.noise, "f_hi": study.f_hi,
             "key_error": key_error(study, top) if right and study.effect else None,
             "delta_bic": None if top is None else top["delta_bic"],
@@ -192,6 +195,10 @@ def print_summary(rows: list[dict], kinds=None) -> None:
         print(f"hidden effects: {len(right)} of {len(hidden)} named with their place "
               f"({100 * len(right) / len(hidden):.0f} %); key parameter within 15 %: "
               f"{len(within)} of {len(right)}")
+        among = [r for r in hidden if r.get("ambiguous_right")]
+        if among:
+            print(f"named among ambiguous rivals (the top is another): {len(among)} "
+                  f"({', '.join(r['hidden'] for r in among)})")
         seen = [r for r in hidden if r["identifiable"]]
         if seen:
             ok = [r for r in seen if r["right"]]
