@@ -147,7 +147,8 @@ def run_one(study: DiagnoseStudy) -> dict:
         t_fit = time.perf_counter() - t0
         out = pipeline.diagnose(path)
         wall = time.perf_counter() - t0
-        seen = oracle(load_config(path), study)
+        seen = oracle(load_config(path), study,
+                      {f["unit"]: {n: p["value"] for n, p in f["params"].items()} for f in fits})
     # the baseline fits' verdicts: an effect the base model absorbs leaves nothing to find
     floor = sum(f["verdict"]["noise_floor"] == "reached" for f in fits)
     significant = [s for s in out["suggestions"] if s["significant"]]

@@ -7,7 +7,8 @@ such an effect from these data, so the benchmark tells those studies apart from 
 where a diagnosis can and must find it. The oracle knows the truth:
 
 1. the base model is fitted (chi-square, the error budget's weights; from the truth's
-   own values and by the default global strategy, the better kept) to the *noiseless*
+   own values, by the default global strategy and from the base fits to the noisy data,
+   the best kept) to the *noiseless*
    responses with the effect, per session (jointly over the sessions for softening, which
    diagnose fits jointly);
 2. what is left is the effect's footprint after absorption: its chi-square
@@ -42,10 +43,12 @@ from seatfit.models.mechanism import build
 from seatfit.models.spec import load_model
 
 
-def oracle(cfg, study) -> dict:
+def oracle(cfg, study, baseline: dict | None = None) -> dict:
     """{"identifiable", "chi2_bias", "size_sigma", "penalty"} of a study whose
     noiseless responses are ``study.clean`` ({session: {quantity: H}}); module
-    docstring."""
+    docstring. ``baseline`` ({unit: values}, the base model's fits to the noisy data) adds
+    a start per unit: a base fit that only the truth's values and the global strategy
+    start would call an absorbed effect identifiable where the real fit absorbs it."""
     if study.effect is None:
         return {"identifiable": False, "chi2_bias": 0.0, "size_sigma": 0.0, "penalty": 0.0}
     spec = load_model(study.model)
@@ -63,6 +66,12 @@ def oracle(cfg, study) -> dict:
         rng = np.random.default_rng(np.random.SeedSequence(0, spawn_key=(i,)))
         fits = [run_fit(problem, optimizer=o, options={}, seed=0, rng=rng, unit=unit)
                 for o in ("gradient", DEFAULT_OPTIMIZER)]
+        for values in ([baseline[unit]] if unit in (baseline or {}) else
+                       list((baseline or {}).values()) if per == "joint" else []):
+            x = np.clip([values.get(n, x0) for n, x0 in zip(problem.names, problem.x0)],
+                        problem.lower, problem.upper)
+            fits.append(run_fit(problem, optimizer="gradient", options={"x_start": x},
+                                seed=0, rng=rng, unit=unit))
         best = min(fits, key=lambda f: f.value)
         x = np.array([[best.params[n].value for n in problem.names]])
         r = scaled_residuals(problem, x[0])
