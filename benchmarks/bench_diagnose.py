@@ -33,13 +33,13 @@ def main():
         t_fit = time.perf_counter() - t0
         calls = []
         original = runner.run_fit
-        import seatfit.diagnose.run as drun
-        import seatfit.diagnose.search as dsearch
+        from seatfit.diagnose import baseline, run, search, shared
 
         def counted(*args, **kwargs):
             calls.append(1)
             return original(*args, **kwargs)
-        drun.run_fit = dsearch.run_fit = counted
+        for module in (baseline, run, search, shared):    # every module that fits
+            module.run_fit = counted
         t0 = time.perf_counter()
         out = pipeline.diagnose(config)
         t_diag = time.perf_counter() - t0

@@ -160,7 +160,7 @@ def test_a_candidate_the_data_strongly_disfavour_against_a_credible_rival_is_not
     too small to matter, effect size 0.6 sigma) dominates a rival 54 BIC units above it,
     which is then not significant; one within 6 units is not dominated; an implausible
     or not-holding-out candidate dominates nothing."""
-    from seatfit.diagnose.run import mark_dominated, significant
+    from seatfit.diagnose.judge import mark_dominated, significant
     from seatfit.diagnose.search import Candidate
 
     def cand(name, at, dbic, size=2.0, implausible=None, holds_out=None):

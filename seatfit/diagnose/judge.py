@@ -24,7 +24,12 @@ import math
 
 import numpy as np
 
-from ..fit.metrics import at_bound
+from typing import TYPE_CHECKING
+
+from ..fit.metrics import SIGNIFICANT_DBIC, at_bound
+
+if TYPE_CHECKING:
+    from .search import Candidate
 
 MIN_BAND_INDEPENDENT = 5       # independent lines a change must cover to matter
 MIN_EFFECT_SIGMA = 1.0         # ... with this rms change in units of the error budget
@@ -129,3 +134,36 @@ def ambiguity(ranked, is_significant, band_hz) -> dict[int, str]:
     if out:
         out[sig[0]] = "; ".join(out.values())
     return out
+
+
+def significant(c: Candidate, threshold: float = SIGNIFICANT_DBIC) -> bool:
+    """BIC falls by more than the threshold, the gain holds out of sample (where that can
+    be checked), the effect matters (``judge.effect_size``), is physical, and no credible
+    rival explains the data strongly better (:func:`mark_dominated`)."""
+    return (c.delta_bic < threshold and c.holds_out is not False
+            and c.effect_size >= MIN_EFFECT_SIGMA and c.implausible is None
+            and c.dominated is None)
+
+
+def mark_dominated(cands: list[Candidate]) -> None:
+    """Mark each candidate whose BIC is more than ``AMBIGUOUS_DBIC`` above the best
+    credible one's (physical, and holding out where that was checked): the data prefer
+    that rival by a Bayes factor over e^3, so the weaker one is not named, even where the
+    rival itself is too small to matter. A wrong effect that reshapes the model more
+    than the right one and gains less (a mass at the base fitted to a loss factor's
+    footprint) is then never the top suggestion."""
+    credible = [c for c in cands if c.implausible is None and c.holds_out is not False
+                and math.isfinite(c.delta_bic)]
+    if not credible:
+        return
+    best = min(credible, key=lambda c: c.delta_bic)
+    for c in cands:
+        gap = c.delta_bic - best.delta_bic
+        if c is not best and gap > AMBIGUOUS_DBIC:
+            c.dominated = f"{best.name} at {best.at} fits better (ΔBIC {gap:+.1f})"
+
+
+def at_floor(cand: Candidate) -> bool:
+    """Whether every unit's chi-square fit of a candidate reaches its noise floor."""
+    return all(f.verdict is not None and f.verdict.noise_floor == "reached"
+               for _, f in cand.pairs)

@@ -29,15 +29,17 @@ from ..models.mechanism import build
 from ..models.spec import load_model
 from .calibrate import Calibration, calibrate
 from .holdout import HoldOut
-from .judge import AMBIGUOUS_DBIC, MIN_EFFECT_SIGMA, ambiguity, effect_size, implausible
+from .baseline import baseline_per, converged_baseline, from_siblings, identifiability
+from .judge import (AMBIGUOUS_DBIC, ambiguity, at_floor, effect_size, implausible,
+                    mark_dominated, significant)
 from .residuals import Failure, find_failures
 from .shared import fit_shared, fixed_cfg, worth_sharing
 from ..fit.metrics import SIGNIFICANT_DBIC
 from ..config import DEFAULT_OPTIMIZER
 from .candidates import (candidates, config_entry, softening_guess, softening_kn_max,
                          softening_starts, trends, variants)
-from .search import (Candidate, Score, clipped_start, fit_values, mean_values, refit,
-                     score_fits, SEARCH_OBJECTIVE, SEARCH_OPTIONS)
+from .search import (Candidate, Score, best_start, clipped_start, fit_values, mean_values,
+                     refit, score_fits, SEARCH_OBJECTIVE, SEARCH_OPTIONS)
 
 EXPLORE = 2      # candidates refitted from many starts after the first ranking
 GLOBAL = 4       # candidates refitted by the default global strategy, at most
@@ -88,57 +90,6 @@ class Diagnosis:
         }
 
 
-def significant(c: Candidate, threshold: float = SIGNIFICANT_DBIC) -> bool:
-    """BIC falls by more than the threshold, the gain holds out of sample (where that can
-    be checked), the effect matters (``judge.effect_size``), is physical, and no credible
-    rival explains the data strongly better (:func:`mark_dominated`)."""
-    return (c.delta_bic < threshold and c.holds_out is not False
-            and c.effect_size >= MIN_EFFECT_SIGMA and c.implausible is None
-            and c.dominated is None)
-
-
-def mark_dominated(cands: list[Candidate]) -> None:
-    """Mark each candidate whose BIC is more than ``AMBIGUOUS_DBIC`` above the best
-    credible one's (physical, and holding out where that was checked): the data prefer
-    that rival by a Bayes factor over e^3, so the weaker one is not named, even where the
-    rival itself is too small to matter. A wrong effect that reshapes the model more
-    than the right one and gains less (a mass at the base fitted to a loss factor's
-    footprint) is then never the top suggestion."""
-    credible = [c for c in cands if c.implausible is None and c.holds_out is not False
-                and math.isfinite(c.delta_bic)]
-    if not credible:
-        return
-    best = min(credible, key=lambda c: c.delta_bic)
-    for c in cands:
-        gap = c.delta_bic - best.delta_bic
-        if c is not best and gap > AMBIGUOUS_DBIC:
-            c.dominated = f"{best.name} at {best.at} fits better (ΔBIC {gap:+.1f})"
-
-
-def baseline_per(fits: list[FitRecord]) -> str:
-    units = {f.unit for f in fits}
-    if units == {"joint"}:
-        return "joint"
-    if all(u.startswith("mean-") for u in units):
-        return "mean"
-    return "session"
-
-
-def _identifiability(fits: list[FitRecord]) -> list[str]:
-    notes = []
-    for f in fits:
-        for n, p in f.params.items():
-            if p.vary and p.at_bound:
-                notes.append(f"{f.unit}: {n} is at a bound ({p.value:.4g} in "
-                             f"[{p.lo:.4g}, {p.hi:.4g}])")
-        if f.corr is not None:
-            c = np.triu(np.abs(np.nan_to_num(f.corr)), 1)
-            for i, j in zip(*np.nonzero(c > 0.95)):
-                notes.append(f"{f.unit}: {f.corr_names[i]} and {f.corr_names[j]} correlate "
-                             f"(|r| = {c[i, j]:.3f})")
-    return notes
-
-
 @dataclass
 class _Context:
     cfg: object
@@ -159,69 +110,6 @@ class _Context:
     joint_ref: Score | None = None    # ... and jointly over all sessions (for softening)
     joint_pairs: list | None = None
     joint_value: float | None = None  # the joint baseline's value by the study's objective
-
-
-def converged_baseline(cfg, spectra, model, baseline: list[FitRecord], per: str, seed: int
-                       ) -> tuple[list[FitRecord], list[dict]]:
-    """The baseline refitted with the default strategy from the config start, unit by
-    unit, where it was made otherwise: (the better of the two per unit, the units the
-    refit improved as {unit, before, after}). An optimiser that stopped early is then
-    never mistaken for a missing effect. A baseline made by the default strategy with
-    its default options is kept as it is (its refit would be the same bits)."""
-    if all(f.optimizer == DEFAULT_OPTIMIZER and not f.options for f in baseline):
-        return baseline, []
-    by_unit = {f.unit: f for f in baseline}
-    out, refits = [], []
-    for i, (unit, problem) in enumerate(plan(cfg, spectra, model, per=per)):
-        old = by_unit[unit]
-        rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(i,)))
-        new = run_fit(problem, optimizer=DEFAULT_OPTIMIZER, options={}, seed=seed, rng=rng,
-                      unit=unit, effects=old.effects)
-        if new.value < old.value * (1 - 1e-6):
-            refits.append({"unit": unit, "before": old.value, "after": new.value,
-                           "optimizer": old.optimizer, "how": "the default strategy"})
-            out.append(new)
-        else:
-            out.append(old)
-    return out, refits
-
-
-def _chi2_ratio(fit: FitRecord) -> float:
-    v = fit.verdict
-    return math.inf if v is None or v.chi2_ratio is None else float(v.chi2_ratio)
-
-
-def from_siblings(cfg, spectra, model, baseline: list[FitRecord], per: str, seed: int
-                  ) -> tuple[list[FitRecord], list[dict]]:
-    """Each unit whose fit misses its noise floor refitted (gradient) from the optimum of
-    every unit that fits better (a lower chi²/ν), the best kept where it is lower:
-    (fits, the units it improved). The sessions of a study are one body at several
-    magnitudes; a session that alone stops in another basin (its chi²/ν tens of times its
-    siblings') must not be read as a missing effect (issue #19's fore-aft control)."""
-    if len(baseline) < 2:
-        return baseline, []
-    by_unit = {f.unit: f for f in baseline}
-    out, refits = [], []
-    for i, (unit, problem) in enumerate(plan(cfg, spectra, model, per=per)):
-        best = old = by_unit[unit]
-        if old.verdict is None or old.verdict.noise_floor != "not reached":
-            out.append(old)
-            continue
-        rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(13, i)))
-        for other in baseline:
-            if other.unit == unit or not _chi2_ratio(other) < _chi2_ratio(old):
-                continue
-            x = np.clip([other.params[n].value for n in problem.names], problem.lower,
-                        problem.upper)
-            fit = run_fit(problem, optimizer="gradient", options={"x_start": x}, seed=seed,
-                          rng=rng, unit=unit, effects=old.effects)
-            if fit.value < best.value * (1 - 1e-6):
-                best, how = fit, f"gradient from {other.unit}'s optimum"
-        if best is not old:
-            refits.append({"unit": unit, "before": old.value, "after": best.value,
-                           "optimizer": old.optimizer, "how": how})
-        out.append(best)
-    return out, refits
 
 
 def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
@@ -272,8 +160,7 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     best = math.inf
     for cand in sorted(cands, key=lambda c: c.delta_bic):
         _share(ctx, cand, min(SIGNIFICANT_DBIC, best + AMBIGUOUS_DBIC))
-        if implausible(cand.name, cand.at, [f for _, f in cand.pairs], spec, ctx.base_start,
-                       ctx.band) is None:
+        if not _implausible(ctx, cand):
             best = min(best, cand.delta_bic)
     _globally(ctx, cands)
     holdout = HoldOut(cfg, spectra, seed)
@@ -303,7 +190,7 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     if refits:                      # the better baseline is kept too, as the first block
         new_fits = baseline + new_fits
     return Diagnosis(base_fit.objective, float(sum(f.value for f in baseline)), failures,
-                     stiffness_trends, _identifiability(baseline), ranked, new_fits, refits,
+                     stiffness_trends, identifiability(baseline), ranked, new_fits, refits,
                      calibration)
 
 
@@ -333,7 +220,7 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
         starts = [{**ctx.base_start, **guess},
                   *({**joint_base, **s} for s in softening_starts(
                       model_c, spec_c, cand.at, joint_base, sessions))]
-        pairs = refit(ctx.cfg, ctx.spectra, model_c, {"*": _best_start(ctx, model_c, starts)},
+        pairs = refit(ctx.cfg, ctx.spectra, model_c, {"*": best_start(ctx.cfg, ctx.spectra, model_c, starts)},
                       per="joint", seed=ctx.seed, chi2=True)
         reference, value_before = ctx.joint_ref, ctx.joint_value
     else:
@@ -351,12 +238,6 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
     cand.params = {n: float(np.mean([f.params[n].value for _, f in pairs])) for n in added}
 
 
-def _at_floor(cand: Candidate) -> bool:
-    """Whether every unit's chi-square fit of a candidate reaches its noise floor."""
-    return all(f.verdict is not None and f.verdict.noise_floor == "reached"
-               for _, f in cand.pairs)
-
-
 def _globally(ctx: _Context, cands: list[Candidate]) -> None:
     """While the best plausible candidate leaves some unit above its noise floor, refit
     the best candidate not yet refitted that passes the fixed bar by the default global
@@ -371,8 +252,8 @@ def _globally(ctx: _Context, cands: list[Candidate]) -> None:
     tried: set[int] = set()
     for _ in range(GLOBAL):
         ranked = sorted(cands, key=lambda c: c.delta_bic)
-        plausible = [c for c in ranked if not _implausible_any(ctx, c)]
-        if plausible and _at_floor(plausible[0]):
+        plausible = [c for c in ranked if not _implausible(ctx, c)]
+        if plausible and at_floor(plausible[0]):
             return
         todo = [c for c in ranked if id(c) not in tried and c.delta_bic < SIGNIFICANT_DBIC]
         if not todo:
@@ -380,11 +261,6 @@ def _globally(ctx: _Context, cands: list[Candidate]) -> None:
         cand = todo[0]
         tried.add(id(cand))
         _global_refit(ctx, cand)
-
-
-def _implausible_any(ctx: _Context, cand: Candidate) -> bool:
-    return implausible(cand.name, cand.at, [f for _, f in cand.pairs], ctx.spec,
-                       ctx.base_start, ctx.band) is not None
 
 
 def _global_refit(ctx: _Context, cand: Candidate) -> None:
@@ -442,18 +318,10 @@ def _share(ctx: _Context, cand: Candidate, below: float) -> None:
         cand.pairs, cand.shared, cand.delta_bic, cand.params = pairs, values, delta, values
 
 
-def _best_start(ctx: _Context, model_c, starts: list[dict]) -> dict:
-    """The start of a joint fit with the lowest chi-square (one batched evaluation)."""
-    (_, problem), = plan(ctx.cfg, ctx.spectra, model_c, per="joint",
-                         objective=SEARCH_OBJECTIVE, weights="inverse_variance")
-    starts = [clipped_start(model_c, s) for s in starts]
-    X = np.array([[s.get(n, x) for n, x in zip(problem.names, problem.x0)] for s in starts])
-    X = np.clip(X, problem.lower, problem.upper)
-    return starts[int(np.argmin(problem.objective(X)))]
-
-
-def _implausible(ctx: _Context, cand: Candidate, fit: FitRecord) -> bool:
-    return implausible(cand.name, cand.at, [fit], ctx.spec, ctx.base_start,
+def _implausible(ctx: _Context, cand: Candidate, fit: FitRecord | None = None) -> bool:
+    """Whether a fit of a candidate (default: every unit's current one) is not physical."""
+    fits = [fit] if fit is not None else [f for _, f in cand.pairs]
+    return implausible(cand.name, cand.at, fits, ctx.spec, ctx.base_start,
                        ctx.band) is not None
 
 

@@ -146,3 +146,13 @@ def refit(cfg, spectra, model, starts: dict[str, dict], *, per=None, sessions=No
 def mean_values(fits: list[FitRecord]) -> dict:
     names = fits[0].params
     return {n: float(np.mean([f.params[n].value for f in fits])) for n in names}
+
+
+def best_start(cfg, spectra, model, starts: list[dict]) -> dict:
+    """The start of a joint fit with the lowest chi-square (one batched evaluation)."""
+    (_, problem), = plan(cfg, spectra, model, per="joint",
+                         objective=SEARCH_OBJECTIVE, weights="inverse_variance")
+    starts = [clipped_start(model, s) for s in starts]
+    X = np.array([[s.get(n, x) for n, x in zip(problem.names, problem.x0)] for s in starts])
+    X = np.clip(X, problem.lower, problem.upper)
+    return starts[int(np.argmin(problem.objective(X)))]
