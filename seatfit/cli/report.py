@@ -1,6 +1,7 @@
 """``seatfit report``: Markdown and self-contained HTML reports from the results store.
 
-Thin: parse options, call the report stage, print the paths written. Errors follow the
+Thin: parse options, call the report stage, print the paths written (with ``--json``
+also the cohort statistics the stage stored at ``/cohort``). Errors follow the
 stage commands' convention (``error: <message>``, exit 1; usage errors exit 2).
 """
 
@@ -36,7 +37,8 @@ def _parse_formats(ctx, param, value):
               help="Formats to write (default: the config's report.formats, else md,html).")
 @click.option("--store", type=click.Path(dir_okay=False),
               help="Results store (default: the config's output).")
-@click.option("--json", "as_json", is_flag=True, help="Print the paths written as JSON.")
+@click.option("--json", "as_json", is_flag=True,
+              help="Print the paths written and the cohort statistics (key 'cohort') as JSON.")
 @stage_command
 def report_command(config, fit_ids, all_fits, out, formats, store, as_json, quiet):
     """Write plots and tables of the fits: where the model fails, and the error falling."""
@@ -53,6 +55,9 @@ def report_command(config, fit_ids, all_fits, out, formats, store, as_json, quie
         click.echo(f"reported {len(written['fits'])} fits: {', '.join(written['fits'])}")
     if written["impact"]:
         click.echo("reported the pelvis-impact results")
+    if written["cohort"]:
+        click.echo(f"stored the cohort statistics of {len(written['cohort'])} "
+                   f"group{'s' if len(written['cohort']) > 1 else ''} in /cohort")
     for key in ("markdown", "html"):
         if written[key]:
             click.echo(f"wrote {written[key]}")

@@ -14,8 +14,9 @@
   model, compare the principal resonance before and after across subjects (Wilcoxon), and
   the cases' shifts with each other (Liu & Qiu, section 3.3).
 
-``cohort_statistics`` gathers them into one JSON-able mapping, which the report shows
-(:mod:`seatfit.report.cohort`). Sessions are given as objects with ``id``, ``subject`` and ``magnitude``
+``cohort_statistics`` gathers them into one JSON-able mapping (no NaN: a value that is
+undefined is None), which the report stage stores at ``/cohort/<label>``, prints with
+``seatfit report --json`` and renders (:mod:`seatfit.report.cohort`). Sessions are given as objects with ``id``, ``subject`` and ``magnitude``
 (the config's SessionSpecs).
 """
 
@@ -37,7 +38,8 @@ OUTLIER_Z = 3.5             # Iglewicz & Hoaglin's cut-off for the robust (modif
 DEFAULT_CASE_FACTOR = 0.7   # Liu & Qiu: stiffnesses reduced by 30 %
 
 
-def _mag_key(m) -> str:
+def magnitude_key(m) -> str:
+    """A magnitude (m/s^2, or None) as the statistics' key: ``f"{m:g}"``, ``all`` for None."""
     return "all" if m is None else f"{m:g}"
 
 
@@ -75,7 +77,8 @@ def by_magnitude(rows: Sequence[dict], names: Sequence[str] | None = None,
                  exclude: Iterable[str] = ()) -> dict[str, dict[str, dict]]:
     """{magnitude: {parameter: {mean, sd, cv_pct, n}}} across subjects (Tables 5-7).
 
-    SD is the sample standard deviation (n - 1); CV % = 100 SD / |mean|.
+    SD is the sample standard deviation (n - 1); CV % = 100 SD / |mean|; None where
+    undefined (`mean_sd_cv`), so the tables are JSON as they are.
     """
     excluded = set(exclude)
     out = {}
@@ -85,8 +88,9 @@ def by_magnitude(rows: Sequence[dict], names: Sequence[str] | None = None,
         for n in _names(rows, names):
             v = [r["params"][n] for r in group if n in r["params"]]
             mean, sd, cv = mean_sd_cv(v)
-            table[n] = {"mean": mean, "sd": sd, "cv_pct": cv, "n": len(v)}
-        out[_mag_key(mag)] = table
+            table[n] = {"mean": finite(mean), "sd": finite(sd), "cv_pct": finite(cv),
+                        "n": len(v)}
+        out[magnitude_key(mag)] = table
     return out
 
 
@@ -121,7 +125,7 @@ def across_vs_mean(rows: Sequence[dict], mean_results: Iterable,
         for n, s in table.items():
             m = values.get(n, math.nan)
             diff = 100.0 * (m - s["mean"]) / s["mean"] if s["mean"] else math.nan
-            out[mag][n] = {"across": s["mean"], "mean": m, "diff_pct": diff}
+            out[mag][n] = {"across": s["mean"], "mean": finite(m), "diff_pct": finite(diff)}
     return out
 
 
@@ -165,7 +169,7 @@ def frf_outliers(spectra: Mapping[str, Mapping], sessions: Iterable, quantity: s
     groups: dict[str, list] = {}
     for s in sessions:
         if s.id in spectra and quantity in spectra[s.id]:
-            groups.setdefault(_mag_key(s.magnitude), []).append(s.id)
+            groups.setdefault(magnitude_key(s.magnitude), []).append(s.id)
     out = []
     for mag, ids in groups.items():
         H = np.array([spectra[i][quantity].H for i in ids])
@@ -241,7 +245,7 @@ def magnitude_effect(rows: Sequence[dict], names: Sequence[str] | None = None,
             stat, p = _wilcoxon(va, vb)
             with np.errstate(divide="ignore", invalid="ignore"):
                 change = 100.0 * np.median((vb - va) / va) if both else math.nan
-            pairs.append({"from": _mag_key(a), "to": _mag_key(b), "n": len(both),
+            pairs.append({"from": magnitude_key(a), "to": magnitude_key(b), "n": len(both),
                           "statistic": finite(stat), "p": finite(p),
                           "median_change_pct": finite(change),
                           "direction": _direction(change),
@@ -339,6 +343,12 @@ def cohort_statistics(sessions: Sequence, spectra: Mapping[str, Mapping], result
 
     Outliers are always listed; they are left out of the statistics only when
     ``exclude_outliers`` (the config says so).
+
+    Keys: ``quantity``, ``n_sessions``, ``alpha``, ``outlier_z``, ``subjects`` (count),
+    ``magnitudes`` (keys, m/s^2 as ``f"{m:g}"``), ``outliers`` (the flagged
+    `OutlierScore` fields: session, magnitude, quantity, distance, z, flagged, reason),
+    ``excluded`` (sessions), ``by_magnitude``, ``across_vs_mean``, ``magnitude_effect``
+    (as their functions return them) and, with cases, ``sensitivity_cases``.
     """
     scores = frf_outliers(spectra, sessions, quantity, outlier_z)
     excluded = [s.session for s in scores if s.flagged] if exclude_outliers else []
@@ -346,8 +356,9 @@ def cohort_statistics(sessions: Sequence, spectra: Mapping[str, Mapping], result
     out = {
         "quantity": quantity, "n_sessions": len(rows), "alpha": alpha, "outlier_z": outlier_z,
         "subjects": len({r["subject"] for r in rows}),
-        "magnitudes": [_mag_key(m) for m in magnitudes(rows)],
-        "outliers": [asdict(s) for s in scores if s.flagged],
+        "magnitudes": [magnitude_key(m) for m in magnitudes(rows)],
+        "outliers": [{**asdict(s), "distance": finite(s.distance), "z": finite(s.z)}
+                     for s in scores if s.flagged],
         "excluded": excluded,
         "by_magnitude": by_magnitude(rows, names, excluded),
         "across_vs_mean": across_vs_mean(rows, mean_results, names, excluded),
@@ -357,7 +368,7 @@ def cohort_statistics(sessions: Sequence, spectra: Mapping[str, Mapping], result
         freq = next(iter(next(iter(spectra.values())).values())).freq_hz
         fine = np.arange(freq[0], freq[-1], min(0.02, freq[1] - freq[0]))
         out["sensitivity_cases"] = {
-            _mag_key(m): sensitivity_cases(model, rows, cases, freq_hz=fine, magnitude=m,
+            magnitude_key(m): sensitivity_cases(model, rows, cases, freq_hz=fine, magnitude=m,
                                            factor=factor, exclude=excluded, alpha=alpha,
                                            output=output or _only_output(model))
             for m in magnitudes(rows)}

@@ -41,14 +41,26 @@ class Session:
 
 @dataclass(frozen=True)
 class Cohort:
-    """The statistics of one group of per-session fits (``stats.cohort_statistics``)."""
+    """The statistics of one group of per-session fits (``stats.cohort_statistics``) and
+    the ids of those fits."""
 
     label: str
     statistics: dict
+    fits: tuple[str, ...] = ()
 
     @property
     def excluded(self) -> frozenset[str]:
         return frozenset(self.statistics["excluded"])
+
+    def as_json(self) -> dict:
+        """{label, fits, **statistics}: as stored at /cohort/<label> and printed by
+        ``seatfit report --json`` under ``cohort``."""
+        return {"label": self.label, "fits": list(self.fits), **self.statistics}
+
+    @classmethod
+    def from_json(cls, entry: Mapping) -> "Cohort":
+        rest = {k: v for k, v in entry.items() if k not in ("label", "fits")}
+        return cls(str(entry["label"]), rest, tuple(entry["fits"]))
 
 
 def cohort_statistics(fits: list[FitRecord], spectra: Mapping[str, Mapping[str, FRF]],
@@ -78,7 +90,7 @@ def cohort_statistics(fits: list[FitRecord], spectra: Mapping[str, Mapping[str, 
             cases=options["cases"], exclude_outliers=options["exclude_outliers"],
             outlier_z=options["outlier_z"], alpha=options["alpha"], factor=options["factor"],
             output=output_of(model) if model is not None and output_of else None)
-        out.append(Cohort(label, s))
+        out.append(Cohort(label, s, tuple(f.fit_id for f in results)))
     return out
 
 
@@ -104,22 +116,33 @@ def _across_table(s: dict) -> Table:
                  "FRF at that magnitude (m/s²); diff = 100 (mean − across) / across.")
 
 
+TEST_DIGITS = 4                 # the magnitude-effect table's statistics, p and changes
+
+
 def _effect_table(s: dict) -> Table:
-    effect = s["magnitude_effect"]
-    pairs = [f"{p['from']}→{p['to']}" for p in next(iter(effect.values()))["pairs"]]
-    header = ["parameter", "Friedman p"] + [f"{p} change (%)" for p in pairs] \
-        + [f"{p} p" for p in pairs]
+    """One row per parameter and test: Friedman across all magnitudes, then each
+    Wilcoxon pair, with its statistic, n (subjects) and p (4 significant digits)."""
     rows = []
-    for n, e in effect.items():
-        fr = e["friedman"]["p"] if e["friedman"] else None
-        changes = [f"{ARROW[p['direction']]} {fmt(p['median_change_pct'])}"
-                   + (" *" if p["significant"] else "") for p in e["pairs"]]
-        rows.append([n, fmt(fr)] + changes + [fmt(p["p"]) for p in e["pairs"]])
-    return Table(tuple(header), tuple(map(tuple, rows)),
-                 (False, True) + (False,) * len(pairs) + (True,) * len(pairs),
-                 "change: the median paired change from the lower to the higher magnitude "
-                 f"(↓ decrease, ↑ increase); * Wilcoxon p < {s['alpha']:g}, uncorrected for "
-                 "multiple comparisons.")
+    for n, e in s["magnitude_effect"].items():
+        fr = e["friedman"]
+        if fr is not None:
+            rows.append([n, "Friedman χ²", ", ".join(s["magnitudes"]), fmt(fr["n"]),
+                         fmt(fr["statistic"], TEST_DIGITS), fmt(fr["p"], TEST_DIGITS), ""])
+        for p in e["pairs"]:
+            change = (f"{ARROW[p['direction']]} {fmt(p['median_change_pct'], TEST_DIGITS)}"
+                      + (" *" if p["significant"] else ""))
+            rows.append([n, "Wilcoxon W", f"{p['from']}→{p['to']}", fmt(p["n"]),
+                         fmt(p["statistic"], TEST_DIGITS), fmt(p["p"], TEST_DIGITS), change])
+    return Table(("parameter", "test", "magnitudes (m/s²)", "n", "statistic", "p",
+                  "median change (%)"), tuple(map(tuple, rows)),
+                 (False, False, False, True, True, True, False),
+                 "n: subjects with a fit at every magnitude of the test. Friedman χ² "
+                 "(scipy.stats.friedmanchisquare) across all magnitudes; Wilcoxon W, the "
+                 "signed-rank statistic (the smaller rank sum; scipy.stats.wilcoxon, "
+                 "two-sided). Change: the median paired change from the lower to the higher "
+                 f"magnitude (↓ decrease, ↑ increase); * Wilcoxon p < {s['alpha']:g}, "
+                 "uncorrected for multiple comparisons. Statistics, p and change to "
+                 f"{TEST_DIGITS} significant digits.")
 
 
 def _cases_table(mag: str, sc: dict, alpha: float) -> Table:

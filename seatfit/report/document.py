@@ -14,7 +14,8 @@ import numpy as np
 from ..spectral.frf import FRF, residual_sigma
 from . import figures, tables
 from .blocks import Heading, Paragraph, slug
-from .cohort import Cohort, cohort_blocks
+from ..cohort.stats import magnitude_key
+from .cohort import TEST_DIGITS, Cohort, cohort_blocks
 from ..fit.record import FitRecord
 from .data import effect_label, measurement
 from .impact import ImpactTrees, append_blocks as impact_blocks
@@ -98,11 +99,14 @@ def _cohort_blocks(inputs: Inputs, out: list) -> None:
     out.append(Paragraph("Per model and vibration magnitude, the parameters of the "
                          "per-session fits with their mean, standard deviation and "
                          "coefficient of variation (as the y study's Tables 5-8)."))
-    excluded = {c.label: c.excluded for c in inputs.cohorts}
+    cohorts = {c.label: c for c in inputs.cohorts}
     for k, (label, mag, group) in enumerate(groups, 1):
         where = "magnitude unknown" if mag is None else f"magnitude {mag:g} m/s² rms"
         out.append(Heading(3, f"{label}, {where}", f"across-{k}"))
-        out.append(tables.cohort_table(group, inputs.subjects, excluded.get(label, frozenset())))
+        c = cohorts.get(label)
+        stored = c.statistics["by_magnitude"].get(magnitude_key(mag)) if c else None
+        out.append(tables.cohort_table(group, inputs.subjects,
+                                       c.excluded if c else frozenset(), stored))
     for k, cohort in enumerate(inputs.cohorts, 1):
         out.extend(cohort_blocks(cohort, f"cohort-{k}"))
 
@@ -180,7 +184,8 @@ def build(inputs: Inputs) -> Document:
     what = (f"{len(chosen)} of {len(inputs.fits)} fits reported" if inputs.fits
             else "no vibration fits; the pelvis-impact results")
     blocks.append(Paragraph(f"Study {inputs.study}, store {inputs.store_name}: {what}. "
-                            f"Numbers are given to {tables.DIGITS} significant digits."))
+                            f"Numbers are given to {tables.DIGITS} significant digits (the "
+                            f"magnitude-effect tests to {TEST_DIGITS})."))
     _ladder_blocks(inputs, blocks, figs)
     _cohort_blocks(inputs, blocks)
     if inputs.fit_sections:

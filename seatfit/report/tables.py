@@ -32,8 +32,8 @@ class Table:
     caption: str = ""
 
 
-def fmt(value) -> str:
-    """A number as table text: six significant digits; ``-`` for None or NaN."""
+def fmt(value, digits: int = DIGITS) -> str:
+    """A number as table text: ``digits`` (six) significant digits; ``-`` for None or NaN."""
     if value is None:
         return "-"
     if isinstance(value, (bool, np.bool_)):
@@ -43,7 +43,7 @@ def fmt(value) -> str:
     v = float(value)
     if math.isnan(v):
         return "-"
-    return f"{v:.{DIGITS}g}"
+    return f"{v:.{digits}g}"
 
 
 def parse_number(text: str) -> float:
@@ -209,10 +209,15 @@ def cohort_groups(fits: list[FitRecord], magnitudes: dict[str, float | None]
 
 
 def cohort_table(group: list[FitRecord], subjects: dict[str, str],
-                 excluded: frozenset[str] = frozenset()) -> Table:
+                 excluded: frozenset[str] = frozenset(), stored: dict | None = None) -> Table:
     """Sessions as rows, parameters and ε_a / RE_avg per quantity as columns, then Mean,
     SD (sample, ddof = 1) and CV (%) rows over the sessions not ``excluded`` (outliers the
-    config excludes; their rows are kept and marked)."""
+    config excludes; their rows are kept and marked).
+
+    ``stored``: the cohort statistics' ``by_magnitude`` entry of this magnitude
+    ({parameter: {mean, sd, cv_pct}}, as the store holds it); the parameters' Mean, SD
+    and CV are those values (the goodness-of-fit columns', and a group without cohort
+    statistics', are computed here the same way, `mean_sd_cv`)."""
     names = list(group[0].params)
     quantities = sorted(group[0].gof)
     heads = ([f"{n} ({group[0].params[n].units})" for n in names]
@@ -227,6 +232,9 @@ def cohort_table(group: list[FitRecord], subjects: dict[str, str],
             + [fmt(v) for v in row] for fit, row in zip(group, columns)]
     kept = [c for fit, c in zip(group, columns) if fit.unit not in excluded]
     stats = [mean_sd_cv([c[j] for c in kept]) for j in range(len(heads))]
+    for j, n in enumerate(names):
+        if stored and n in stored:
+            stats[j] = (stored[n]["mean"], stored[n]["sd"], stored[n]["cv_pct"])
     for label, k in (("Mean", 0), ("SD", 1), ("CV (%)", 2)):
         rows.append([label, ""] + [fmt(s[k]) for s in stats])
     caption = "SD is the sample standard deviation (ddof = 1); CV = 100 SD / |Mean|."

@@ -7,6 +7,9 @@
                                     with its baseline run and the effect it accepted
 ``/impacts/<participant>``          an impact corridor and its trials' segmentation
 ``/impact_fits``                    every contact law per participant, comparison, correlations
+``/cohort/<label>``                 the cohort statistics of one group of per-session fits
+                                    (attrs: label, fits, statistics as JSON text; the
+                                    entry ``seatfit report --json`` prints under ``cohort``)
 
 Writers take an open store file inside :func:`seatfit.io.store.transaction` (the stage
 owns the transaction, so a failure anywhere leaves the store as it was); readers take a
@@ -29,7 +32,7 @@ from ..impact.segment import Corridor
 from ..fit.lineage import with_lineage
 from ..fit.record import Estimate, FitRecord
 from ..fit.verdict import Verdict
-from ..io.store import ATTRS, read_group, read_tree, write_tree
+from ..io.store import ATTRS, check_store, read_group, read_tree, write_tree
 from ..spectral.frf import FRF, frfs_from_tree
 
 NO_SPECTRA = "has no spectra; run 'seatfit estimate' first"
@@ -205,6 +208,49 @@ def write_diagnosis(f: h5py.File, attrs: dict) -> str:
     name = f"{len(group) + 1:03d}"
     group.create_group(name).attrs.update(attrs)
     return name
+
+
+# --- /cohort ----------------------------------------------------------------------------
+#
+#   /cohort/<key>    attrs: label (the group label, `seatfit.report.tables.fit_label`),
+#                    fits (JSON list of the fit ids the statistics are made of),
+#                    statistics (JSON text of `seatfit.cohort.stats.cohort_statistics`)
+#   <key> is the label with "%" and "/" written %25 and %2F (an HDF5 name has no "/").
+
+def cohort_key(label: str) -> str:
+    """The /cohort group name of a label."""
+    return label.replace("%", "%25").replace("/", "%2F")
+
+
+def write_cohorts(f: h5py.File, entries: list[dict]) -> None:
+    """Each {label, fits, **statistics} -> /cohort/<label>, replacing that label's entry
+    and keeping the other labels' entries."""
+    group = f.require_group("cohort")
+    for e in entries:
+        key = cohort_key(e["label"])
+        if key in group:
+            del group[key]
+        statistics = {k: v for k, v in e.items() if k not in ("label", "fits")}
+        write_tree(group.create_group(key), {ATTRS: {
+            "label": e["label"], "fits": json.dumps(list(e["fits"])),
+            "statistics": json.dumps(statistics, allow_nan=False)}})
+
+
+def read_cohorts(store: str | Path) -> list[dict]:
+    """/cohort as [{label, fits, **statistics}] sorted by label; [] when absent."""
+    check_store(Path(store))
+    with h5py.File(store, "r") as f:
+        if "cohort" not in f:
+            return []
+        tree = read_tree(f["cohort"])
+    out = []
+    for key, t in tree.items():
+        if key == ATTRS:
+            continue
+        a = t[ATTRS]
+        out.append({"label": str(a["label"]), "fits": json.loads(a["fits"]),
+                    **json.loads(a["statistics"])})
+    return sorted(out, key=lambda e: e["label"])
 
 
 # --- /impacts and /impact_fits (``seatfit impact``) -------------------------------------

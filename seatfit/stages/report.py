@@ -8,6 +8,12 @@ Output (default folder ``<store stem>-report`` beside the store)::
     figures/<name>.svg   the figures (written with the Markdown)
 
 Every file is written to a temporary file in the same folder and renamed into place.
+
+The cohort statistics of the reported per-session fits (one entry per group label,
+`seatfit.report.tables.fit_label`) are written to the store first, ``/cohort/<label>``
+(`records.write_cohorts`), in one transaction that replaces those labels' entries and
+keeps everything else; the report renders the entries read back from the store, and
+``report()`` returns them under ``cohort`` (what ``seatfit report --json`` prints).
 """
 
 from __future__ import annotations
@@ -22,12 +28,12 @@ from ..config import load_config, report_formats
 from ..errors import ConfigError, SeatfitError, StoreError
 from ..fit.problem import resolve_output
 from ..io.files import write_atomic
-from ..io.store import check_store
+from ..io.store import check_store, transaction, write_provenance
 from ..models.mechanism import build
 from ..models.spec import load_model
 from ..report import document, render
-from ..report.cohort import cohort_statistics
-from .records import read_fits, read_impacts, read_spectra
+from ..report.cohort import Cohort, cohort_statistics
+from .records import read_cohorts, read_fits, read_impacts, read_spectra, write_cohorts
 
 __all__ = ["FORMATS", "report"]
 
@@ -100,6 +106,20 @@ def _cohorts(cfg, fits, spectra, magnitudes, subjects, model_of) -> tuple:
                                    model_of, output_of))
 
 
+def store_cohorts(cfg, store: Path, root: dict, cohorts) -> tuple[Cohort, ...]:
+    """Write ``cohorts`` to /cohort in one transaction (each label's entry replaced, the
+    rest of the store kept, its study and config attributes unchanged) and read them back:
+    what the report renders and prints is what the store holds."""
+    if not cohorts:
+        return ()
+    with transaction(store, study=str(root["study"]),
+                     config_text=str(root.get("config", ""))) as f:
+        write_cohorts(f, [c.as_json() for c in cohorts])
+        write_provenance(f, "cohort", [cfg.path])
+    labels = {c.label for c in cohorts}
+    return tuple(Cohort.from_json(e) for e in read_cohorts(store) if e["label"] in labels)
+
+
 def report(config_path, fit=None, all=False, out=None, formats=None, store=None) -> dict:  # noqa: A002
     """Write the Markdown and/or HTML report of fits in the store.
 
@@ -116,7 +136,8 @@ def report(config_path, fit=None, all=False, out=None, formats=None, store=None)
     Returns
     -------
     dict with ``out``, ``markdown`` and ``html`` (paths or None), ``figures`` (paths),
-    ``fits`` (the ids reported) and ``impact`` (whether the pelvis-impact results are in).
+    ``fits`` (the ids reported), ``impact`` (whether the pelvis-impact results are in)
+    and ``cohort`` (the stored cohort statistics: [{label, fits, **statistics}]).
     """
     cfg = load_config(config_path)          # the report section is checked there
     if formats is not None:
@@ -150,7 +171,8 @@ def report(config_path, fit=None, all=False, out=None, formats=None, store=None)
     model_of = _Models()
     chosen = [f for f in fits if f.fit_id in selected]
     modes, notes = _modes(chosen, model_of)
-    cohorts = _cohorts(cfg, chosen, spectra, magnitudes, subjects, model_of)
+    cohorts = store_cohorts(cfg, store, root,
+                            _cohorts(cfg, chosen, spectra, magnitudes, subjects, model_of))
     inputs = document.Inputs(
         study=str(root.get("study", cfg.study)), store_name=store.name, spectra=spectra,
         fits=tuple(fits), selected=selected, magnitudes=magnitudes, subjects=subjects,
@@ -159,7 +181,8 @@ def report(config_path, fit=None, all=False, out=None, formats=None, store=None)
     doc = document.build(inputs)
     folder = Path(out) if out is not None else store.parent / f"{store.stem}-report"
     written = {"out": str(folder), "markdown": None, "html": None, "figures": [],
-               "fits": list(selected), "impact": impact is not None}
+               "fits": list(selected), "impact": impact is not None,
+               "cohort": [c.as_json() for c in cohorts]}
     if "md" in formats:
         for f in doc.figures:
             path = folder / render.FIGURE_DIR / f.name
