@@ -303,18 +303,22 @@ def test_the_report_lists_the_planted_outlier_and_no_other(cohort_report):
 def test_the_report_shows_the_k1_trend_with_its_direction_and_size(cohort_report):
     """Truth: k1 falls 10 % per magnitude step, so -10 %, -19 %, -10 % between pairs."""
     t = _table(cohort_report, "Effect of magnitude")
-    k1 = dict(zip(t["header"], next(r for r in t["rows"] if r[0] == "k1")))
+    rows = {(r[0], r[2]): dict(zip(t["header"], r)) for r in t["rows"]}
     step = cohort_report["truth"]["trend"]["per_step"]
     expected = {"0.3→0.98": -step, "0.3→1.92": (1 - step) ** 2 - 1, "0.98→1.92": -step}
     for pair, change in expected.items():
-        cell = k1[f"{pair} change (%)"]
+        row = rows[("k1", pair)]
+        cell = row["median change (%)"]
+        assert row["test"] == "Wilcoxon W" and row["n"] == "12"
         assert cell.startswith("↓") and cell.endswith("*"), cell
         assert float(cell.split()[1]) == pytest.approx(100 * change, abs=4.0)
-        assert float(k1[f"{pair} p"]) < 0.05
-    assert float(k1["Friedman p"]) < 0.05
+        assert float(row["p"]) < 0.05
+    friedman = rows[("k1", "0.3, 0.98, 1.92")]
+    assert friedman["test"] == "Friedman χ²" and float(friedman["p"]) < 0.05
     # a parameter without a trend is not significant at every pair
-    k2 = next(r for r in t["rows"] if r[0] == "k2")
-    assert sum(c.endswith("*") for c in k2[2:5]) < 3
+    k2 = [r["median change (%)"] for (n, _), r in rows.items()
+          if n == "k2" and r["test"] == "Wilcoxon W"]
+    assert len(k2) == 3 and sum(c.endswith("*") for c in k2) < 3
 
 
 def test_the_report_compares_across_with_the_fit_of_the_mean(cohort_report):
