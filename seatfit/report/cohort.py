@@ -10,10 +10,13 @@ objective, `tables.fit_label`) spanning at least two subjects. For each, the rep
 * "across" (average of the per-subject fits) against "mean" (the fit of the mean FRF,
   units ``mean-<magnitude>`` of the same model) per magnitude (the y study's Table 8);
 * the effect of magnitude on each parameter: Friedman across all magnitudes, Wilcoxon
-  matched pairs between each pair, with the direction (Liu & Qiu's Table 3);
+  matched pairs between each pair, each with its statistic (χ², W), n (subjects) and p
+  to 4 significant digits, and the direction (Liu & Qiu's Table 3);
 * the stiffness-reduction cases of ``report.cohort.cases`` (Liu & Qiu, section 3.3).
 
-`cohort_statistics` computes (pure, given a model builder); `cohort_blocks` renders.
+`cohort_statistics` computes (pure, given a model builder); `cohort_blocks` renders. The
+report stage stores each `Cohort` at ``/cohort/<label>`` (`Cohort.as_json`) and renders
+the entries read back (`Cohort.from_json`), so the tables show the stored values.
 """
 
 from __future__ import annotations
