@@ -217,3 +217,22 @@ def test_a_label_with_a_slash_round_trips_and_other_labels_are_kept(tmp_path):
         with transaction(store, study="t", config_text="") as f:
             write_cohorts(f, [{**one, "sd": float("nan")}])
     assert read_cohorts(store) == [two, changed]
+
+
+def test_a_store_that_may_not_be_written_is_reported_with_its_statistics_unstored(
+        made, tmp_path, monkeypatch):
+    """A shared read-only copy (os.access says no write; the tests run as root, whom
+    permissions do not stop): the report and its JSON carry the same statistics, the
+    store is left as it was, and the CLI says they were not stored."""
+    import seatfit.stages.report as stage
+
+    monkeypatch.setattr(stage, "_writable", lambda store: False)
+    data = made["store"].read_bytes()
+    result = CliRunner().invoke(main, ["report", str(made["path"]), "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    assert "not stored: the store is read-only" in result.output
+    assert made["store"].read_bytes() == data
+    out = CliRunner().invoke(main, ["report", str(made["path"]), "--out", str(tmp_path),
+                                    "--json"])
+    _check(next(e for e in json.loads(out.output)["cohort"] if e["label"] == LABEL),
+           _expected(made))

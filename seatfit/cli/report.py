@@ -56,8 +56,9 @@ def report_command(config, fit_ids, all_fits, out, formats, store, as_json, quie
     if written["impact"]:
         click.echo("reported the pelvis-impact results")
     if written["cohort"]:
-        click.echo(f"stored the cohort statistics of {len(written['cohort'])} "
-                   f"group{'s' if len(written['cohort']) > 1 else ''} in /cohort")
+        n = len(written["cohort"])
+        where = "in /cohort" if written["cohort_stored"] else "(not stored: the store is read-only)"
+        click.echo(f"the cohort statistics of {n} group{'s' if n > 1 else ''} {where}")
     for key in ("markdown", "html"):
         if written[key]:
             click.echo(f"wrote {written[key]}")

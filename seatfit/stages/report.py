@@ -18,6 +18,7 @@ keeps everything else; the report renders the entries read back from the store, 
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import yaml
@@ -106,12 +107,20 @@ def _cohorts(cfg, fits, spectra, magnitudes, subjects, model_of) -> tuple:
                                    model_of, output_of))
 
 
+def _writable(store: Path) -> bool:
+    return os.access(store, os.W_OK)
+
+
 def store_cohorts(cfg, store: Path, root: dict, cohorts) -> tuple[Cohort, ...]:
     """Write ``cohorts`` to /cohort in one transaction (each label's entry replaced, the
     rest of the store kept, its study and config attributes unchanged) and read them back:
-    what the report renders and prints is what the store holds."""
+    what the report renders and prints is what the store holds. A store this process may
+    not write (a shared, read-only copy) is reported all the same, from the same dicts,
+    unstored."""
     if not cohorts:
         return ()
+    if not _writable(store):
+        return tuple(Cohort.from_json(c.as_json()) for c in cohorts)
     with transaction(store, study=str(root["study"]),
                      config_text=str(root.get("config", ""))) as f:
         write_cohorts(f, [c.as_json() for c in cohorts])
@@ -182,7 +191,8 @@ def report(config_path, fit=None, all=False, out=None, formats=None, store=None)
     folder = Path(out) if out is not None else store.parent / f"{store.stem}-report"
     written = {"out": str(folder), "markdown": None, "html": None, "figures": [],
                "fits": list(selected), "impact": impact is not None,
-               "cohort": [c.as_json() for c in cohorts]}
+               "cohort": [c.as_json() for c in cohorts],
+               "cohort_stored": bool(cohorts) and _writable(store)}
     if "md" in formats:
         for f in doc.figures:
             path = folder / render.FIGURE_DIR / f.name
