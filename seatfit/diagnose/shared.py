@@ -117,9 +117,10 @@ def fit_shared(cfg, spectra, model, starts: dict[str, dict], shared: list[str], 
           for unit, p in free]
     stacked = SharedProblem([p for _, p in free], shared, xs)
     rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(11,)))
-    # the exact trust-region solver (an SVD per step): lsmr's inexact steps on this
-    # sparse Jacobian took the 100 iterations allowed where the exact ones converge in
-    # 5-40 (the demo's calibration: 0.2-3 s against 2.3-4.6 s a fit)
+    # the exact trust-region solver (an SVD per step): on the demo's 15 stacked fits
+    # lsmr's inexact steps on this sparse Jacobian took the 100 iterations allowed in 13,
+    # the exact ones converged in 14 (0.2-3.8 s a fit against 2.3-4.6 s, lower or equal
+    # minima)
     result = gradient.minimize(stacked, rng, x_start=stacked.x0, **options)
     values = stacked.values(result.x)
     edges = sum(at_edge(result.x[i], stacked.lower[i], stacked.upper[i])
