@@ -165,5 +165,9 @@ def mark_dominated(cands: list[Candidate]) -> None:
 
 def at_floor(cand: Candidate) -> bool:
     """Whether every unit's chi-square fit of a candidate reaches its noise floor."""
-    return all(f.verdict is not None and f.verdict.noise_floor == "reached"
-               for _, f in cand.pairs)
+    return all(reached(f) for _, f in cand.pairs)
+
+
+def reached(fit) -> bool:
+    """Whether a fit's verdict says it reaches its noise floor."""
+    return fit.verdict is not None and fit.verdict.noise_floor == "reached"

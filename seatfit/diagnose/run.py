@@ -31,7 +31,7 @@ from .calibrate import Calibration, calibrate
 from .holdout import HoldOut
 from .baseline import baseline_per, converged_baseline, from_siblings, identifiability
 from .judge import (AMBIGUOUS_DBIC, ambiguity, at_floor, effect_size, implausible,
-                    mark_dominated, significant)
+                    mark_dominated, reached, significant)
 from .residuals import Failure, find_failures
 from .shared import fit_shared, fixed_cfg, worth_sharing
 from ..fit.metrics import SIGNIFICANT_DBIC
@@ -234,8 +234,13 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
     s = score_fits(pairs)
     cand.delta_bic = s.bic - reference.bic
     cand.value_before = value_before
+    cand.params = _added_means(ctx, model_c, pairs)
+
+
+def _added_means(ctx: _Context, model_c, pairs) -> dict[str, float]:
+    """The mean over the units of each parameter the candidate adds to the baseline."""
     added = [n for n in model_c.param_names if n not in ctx.model.param_names]
-    cand.params = {n: float(np.mean([f.params[n].value for _, f in pairs])) for n in added}
+    return {n: float(np.mean([f.params[n].value for _, f in pairs])) for n in added}
 
 
 def _globally(ctx: _Context, cands: list[Candidate]) -> None:
@@ -276,8 +281,7 @@ def _global_refit(ctx: _Context, cand: Candidate) -> None:
                                              starts=starts, objective=SEARCH_OBJECTIVE,
                                              weights="inverse_variance")):
         old = current[unit]
-        if old.verdict is not None and old.verdict.noise_floor == "reached" and \
-                not cand.shared:
+        if reached(old) and not cand.shared:
             pairs.append((problem, old))
             continue
         rng = np.random.default_rng(np.random.SeedSequence(ctx.seed, spawn_key=(17, i)))
@@ -290,9 +294,7 @@ def _global_refit(ctx: _Context, cand: Candidate) -> None:
     delta = s.bic - reference.bic
     if delta < cand.delta_bic:
         cand.pairs, cand.shared, cand.delta_bic = pairs, {}, delta
-        added = [n for n in model_c.param_names if n not in ctx.model.param_names]
-        cand.params = {n: float(np.mean([f.params[n].value for _, f in pairs]))
-                       for n in added}
+        cand.params = _added_means(ctx, model_c, pairs)
         _share(ctx, cand, SIGNIFICANT_DBIC)
 
 

@@ -111,7 +111,8 @@ def _writable(store: Path) -> bool:
     return os.access(store, os.W_OK)
 
 
-def store_cohorts(cfg, store: Path, root: dict, cohorts) -> tuple[Cohort, ...]:
+def store_cohorts(cfg, store: Path, root: dict, cohorts, writable: bool = True
+                  ) -> tuple[Cohort, ...]:
     """Write ``cohorts`` to /cohort in one transaction (each label's entry replaced, the
     rest of the store kept, its study and config attributes unchanged) and read them back:
     what the report renders and prints is what the store holds. A store this process may
@@ -119,7 +120,7 @@ def store_cohorts(cfg, store: Path, root: dict, cohorts) -> tuple[Cohort, ...]:
     unstored."""
     if not cohorts:
         return ()
-    if not _writable(store):
+    if not writable:
         return tuple(Cohort.from_json(c.as_json()) for c in cohorts)
     with transaction(store, study=str(root["study"]),
                      config_text=str(root.get("config", ""))) as f:
@@ -180,8 +181,10 @@ def report(config_path, fit=None, all=False, out=None, formats=None, store=None)
     model_of = _Models()
     chosen = [f for f in fits if f.fit_id in selected]
     modes, notes = _modes(chosen, model_of)
+    stored = _writable(store)
     cohorts = store_cohorts(cfg, store, root,
-                            _cohorts(cfg, chosen, spectra, magnitudes, subjects, model_of))
+                            _cohorts(cfg, chosen, spectra, magnitudes, subjects, model_of),
+                            writable=stored)
     inputs = document.Inputs(
         study=str(root.get("study", cfg.study)), store_name=store.name, spectra=spectra,
         fits=tuple(fits), selected=selected, magnitudes=magnitudes, subjects=subjects,
@@ -192,7 +195,7 @@ def report(config_path, fit=None, all=False, out=None, formats=None, store=None)
     written = {"out": str(folder), "markdown": None, "html": None, "figures": [],
                "fits": list(selected), "impact": impact is not None,
                "cohort": [c.as_json() for c in cohorts],
-               "cohort_stored": bool(cohorts) and _writable(store)}
+               "cohort_stored": bool(cohorts) and stored}
     if "md" in formats:
         for f in doc.figures:
             path = folder / render.FIGURE_DIR / f.name
