@@ -9,8 +9,9 @@ model), also for a study whose objective compares moduli (``search.SEARCH_OBJECT
 The baseline is first refitted that way (warm start), so baseline and candidates are
 compared on the same footing. A per-session candidate may also be fitted with its
 parameters shared by every session (:mod:`.shared`). Each candidate is then polished by
-the study's own objective (to convergence where it passes the fixed bar, one step
-otherwise), which gives ``value_after`` and the fit that is stored.
+the study's own objective where it passes the fixed bar (the fit a user may accept);
+the others keep their chi-square fits, and ``value_after`` is the study's objective at
+them.
 """
 
 from __future__ import annotations
@@ -344,18 +345,26 @@ def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool) ->
 
 
 def _polish(ctx: _Context, cand: Candidate, converge: bool) -> None:
-    """Refit each unit by the study's own objective from the chi-square solution: to
-    convergence for a candidate that passes the fixed bar (its fit is the one the user
-    may accept), one step for the others (their ``value_after`` and stored fits then
-    stand within a step of the study objective's optimum; they are judged by the
-    chi-square fit, not by these)."""
+    """The fits stored for a candidate and its ``value_after`` (the study's objective).
+
+    A candidate that passes the fixed bar is refitted by the study's own objective to
+    convergence from its chi-square solution: that fit is the one the user may accept.
+    The others keep their chi-square fits (``SEARCH_OBJECTIVE``, inverse-variance
+    weights: what they were judged by), and ``value_after`` is the study's objective at
+    those parameters."""
     model_c = build(apply_effects(ctx.spec, [cand.effect]))
-    starts = {f.unit: f.values for _, f in cand.pairs}
     per = "joint" if cand.joint else ctx.per
-    effects = (*ctx.base_effects, cand.effect)
     cfg = fixed_cfg(ctx.cfg, cand.shared) if cand.shared else ctx.cfg
+    if not converge:
+        units = dict(plan(cfg, ctx.spectra, model_c, per=per))
+        cand.fits = [f for _, f in cand.pairs]
+        cand.value_after = float(sum(
+            units[f.unit].objective(fit_values(units[f.unit], f)[None, :])[0]
+            for f in cand.fits))
+        return
+    starts = {f.unit: f.values for _, f in cand.pairs}
+    effects = (*ctx.base_effects, cand.effect)
     fits = [f for _, f in refit(cfg, ctx.spectra, model_c, starts, per=per,
-                                seed=ctx.seed, effects=effects,
-                                options={} if converge else {"maxiter": 1})]
+                                seed=ctx.seed, effects=effects)]
     cand.fits = fits
     cand.value_after = float(sum(f.value for f in fits))

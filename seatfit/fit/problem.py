@@ -105,7 +105,7 @@ def _weights(kind: str, frf: FRF, where: str = "") -> np.ndarray | None:
     if not np.all(np.isfinite(w)):
         raise FitError("fit.weights: inverse_variance needs a finite random error and a "
                        "non-zero response at every frequency")
-    return w / np.mean(w)
+    return w        # not normalised: QE is then chi-square / N, the same sum in every target
 
 
 def resolve_output(model, quantity: str, kind: str, output: str | None) -> str:
@@ -191,9 +191,10 @@ class FitProblem:
     measured : the targets; their residuals add up with a per-target normalisation.
     objective : name in ``objectives.OBJECTIVES``; ``objective_options`` go to it.
     weights : "none", "random_error" (each frequency weighted by the inverse of the
-        measurement's normalised random error e) or "inverse_variance" (by 1/(e |H|)^2:
-        with a QE objective the sum is the chi-square of the residuals; the diagnose
-        stage's scoring).
+        measurement's normalised random error e) or "inverse_variance" (by 1/(e |H|)^2,
+        not normalised: with a QE objective each target's term is its chi-square / N, so
+        over targets of equal N the fit is the chi-square fit; the diagnose stage's
+        scoring).
     linearisation : how softening springs (``kn``) are evaluated at each session's input
         level: "gaussian" (statistical linearisation, ``equivalent_parameters``) or
         "envelope" (``envelope_sets``: a weighted sum over the response envelope, 8 more
@@ -220,7 +221,9 @@ class FitProblem:
         self.objective_name = objective
         self.objective_options = MappingProxyType(dict(objective_options or {}))
         self.weights = weights
-        several = len(measured) > 1
+        # inverse-variance weights make each term dimensionless already (in random
+        # errors): the targets then add as one chi-square, unscaled
+        several = len(measured) > 1 and weights != "inverse_variance"
         self.targets = tuple(objectives.Target(
             m.frf.H, m.frf.freq_hz, _weights(weights, m.frf, f"{m.quantity} of {m.session}"),
             objectives.default_scale(objective, m.frf.H) if several else 1.0, m.label)

@@ -38,6 +38,8 @@ from .optimizers.base import fd_jacobian
 from .optimizers.coordinates import BoxCoordinates
 
 OPTIMALITY_RTOL = 1e-6     # converged: a Gauss-Newton step gains less than this
+CHI2_FTOL = 1e-8           # the chi-square refit stops when a step gains less (chi²/ν is
+                           # judged against a spread of a few per cent)
 STEP_FRACTIONS = 0.5 ** np.arange(8)    # of the Gauss-Newton step, tried at once
 FLOOR_SIGMAS = 3.0         # chi²/ν above 1 + this many standard deviations: not reached
 ADVICE = ("the model misses something, or the optimiser stopped early: "
@@ -199,10 +201,15 @@ def chi2_refit(problem, x: np.ndarray) -> np.ndarray:
     the scaled residuals from ``x``. A study's objective may weight the frequencies
     otherwise (unweighted QE), and its optimum then has a larger chi-square than the
     model can reach; the noise floor judges the model, so it is judged here. A fit that
-    is already there (a chi-square fit: a Gauss-Newton step of the scaled residuals gains
-    less than ``OPTIMALITY_RTOL``) is kept as it is."""
+    is already there is kept as it is: a fit whose own residuals are the scaled ones times
+    a constant (qe_complex weighted by inverse variance: the optimiser minimised this
+    chi-square, to its own tolerance), or one where a Gauss-Newton step of the scaled
+    residuals gains less than ``OPTIMALITY_RTOL``."""
+    x = np.asarray(x, dtype=float)
+    if _proportional(problem.residuals(x[None, :])[0], scaled_residuals(problem, x)):
+        return x
     if optimality(problem, x, residuals=scaled_residuals) <= OPTIMALITY_RTOL:
-        return np.asarray(x, dtype=float)
+        return x
     from .optimizers import ArrayProblem, minimize   # the optimisers import this module's kin
 
     def residuals(X):
@@ -210,7 +217,19 @@ def chi2_refit(problem, x: np.ndarray) -> np.ndarray:
 
     chi = ArrayProblem(problem.names, problem.lower, problem.upper, np.asarray(x, float),
                        lambda X: np.sum(residuals(X) ** 2, axis=1), residuals)
-    return minimize("gradient", chi, np.random.default_rng(0), maxiter=50).x
+    return minimize("gradient", chi, np.random.default_rng(0), maxiter=50, ftol=CHI2_FTOL).x
+
+
+def _proportional(a: np.ndarray, b: np.ndarray, rtol: float = 1e-9) -> bool:
+    """Whether ``a = c b`` for one constant c > 0, to ``rtol`` of |a|."""
+    a, b = np.asarray(a, dtype=float).ravel(), np.asarray(b, dtype=float).ravel()
+    if a.shape != b.shape or not (np.isfinite(a).all() and np.isfinite(b).all()):
+        return False
+    bb = float(b @ b)
+    if bb == 0.0:
+        return False
+    c = float(a @ b) / bb
+    return c > 0 and float(np.linalg.norm(a - c * b)) <= rtol * float(np.linalg.norm(a))
 
 
 def noise_floor(problem, x: np.ndarray) -> tuple[str, float | None, float | None, float]:
