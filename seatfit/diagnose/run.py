@@ -350,17 +350,18 @@ def _polish(ctx: _Context, cand: Candidate, converge: bool) -> None:
     A candidate that passes the fixed bar is refitted by the study's own objective to
     convergence from its chi-square solution: that fit is the one the user may accept.
     The others keep their chi-square fits (``SEARCH_OBJECTIVE``, inverse-variance
-    weights: what they were judged by), and ``value_after`` is the study's objective at
-    those parameters."""
+    weights: what they were judged by), and both values are the study's objective on
+    the same footing: ``value_after`` at those fits, ``value_before`` at the baseline's
+    chi-square fit (:func:`_study_value`)."""
     model_c = build(apply_effects(ctx.spec, [cand.effect]))
     per = "joint" if cand.joint else ctx.per
     cfg = fixed_cfg(ctx.cfg, cand.shared) if cand.shared else ctx.cfg
     if not converge:
-        units = dict(plan(cfg, ctx.spectra, model_c, per=per))
         cand.fits = [f for _, f in cand.pairs]
-        cand.value_after = float(sum(
-            units[f.unit].objective(fit_values(units[f.unit], f)[None, :])[0]
-            for f in cand.fits))
+        cand.value_after = _study_value(cfg, ctx.spectra, model_c, per, cand.fits)
+        reference = ctx.joint_pairs if cand.joint else ctx.reference_pairs
+        cand.value_before = _study_value(ctx.cfg, ctx.spectra, ctx.model, per,
+                                         [f for _, f in reference])
         return
     starts = {f.unit: f.values for _, f in cand.pairs}
     effects = (*ctx.base_effects, cand.effect)
@@ -368,3 +369,10 @@ def _polish(ctx: _Context, cand: Candidate, converge: bool) -> None:
                                 seed=ctx.seed, effects=effects)]
     cand.fits = fits
     cand.value_after = float(sum(f.value for f in fits))
+
+
+def _study_value(cfg, spectra, model, per: str, fits: list[FitRecord]) -> float:
+    """The study's own objective (summed over units) at the parameters of ``fits``."""
+    units = dict(plan(cfg, spectra, model, per=per))
+    return float(sum(units[f.unit].objective(fit_values(units[f.unit], f)[None, :])[0]
+                     for f in fits))
