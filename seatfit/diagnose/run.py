@@ -41,12 +41,13 @@ from ..fit.metrics import SIGNIFICANT_DBIC
 from ..config import DEFAULT_OPTIMIZER
 from .candidates import (candidates, config_entry, softening_guess, softening_kn_max,
                          softening_starts, trends, variants)
-from .search import (Candidate, Score, best_start, clipped_start, fit_values, mean_values,
+from .search import (Candidate, Score, clipped_start, fit_values, mean_values,
                      refit, score_fits, SEARCH_OBJECTIVE, SEARCH_OPTIONS)
 
 EXPLORE = 2      # candidates refitted from many starts after the first ranking
-                 # (and their effects at the other places that pass the bar; 3
-                 # found fore-aft #41's soft link but cost 10x on #17 and #21)
+                 # (and their effects at every other place: a first guess at the
+                 # right place can land in a wrong basin, below the bar; 3 found
+                 # fore-aft #41's soft link but cost 10x on #17 and #21)
 GLOBAL = 4       # candidates refitted by the default global strategy, at most
 
 
@@ -109,15 +110,14 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     cands = candidates(spec, failures, kinds, outputs, stiffness_trends, channels,
                        n_magnitudes, ctx.band)
     # stage 1: every candidate from its first guess; stage 2: explore the best few, and
-    # their effects at every other place that passes the bar (places searched alike)
+    # their effects at every other place (places searched alike)
     for i, cand in enumerate(cands):
         if progress:
             progress(i, len(cands), cand)
         _search(ctx, cand, explore=False)
     local = [c for c in sorted(cands, key=lambda c: c.delta_bic) if not c.joint]
     names = {c.name for c in local[:EXPLORE]}
-    for cand in local[:EXPLORE] + [c for c in local[EXPLORE:] if c.name in names
-                                   and c.delta_bic < SIGNIFICANT_DBIC]:
+    for cand in local[:EXPLORE] + [c for c in local[EXPLORE:] if c.name in names]:
         _search(ctx, cand, explore=True)
     # best first: a candidate that even shared could not come within AMBIGUOUS_DBIC of
     # the best plausible one so far can change neither the top suggestion nor its rivals
@@ -184,8 +184,14 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
         starts = [{**ctx.base_start, **guess},
                   *({**joint_base, **s} for s in softening_starts(
                       model_c, spec_c, cand.at, joint_base, sessions))]
-        pairs = refit(ctx.cfg, ctx.spectra, model_c, {"*": best_start(ctx.cfg, ctx.spectra, model_c, starts)},
-                      per="joint", seed=ctx.seed, chi2=True)
+        # every start is fitted: the start of lowest chi-square need not end lowest (a
+        # per-session baseline at its floor says little about where the joint optimum is)
+        pairs = None
+        for start in starts:
+            fitted = refit(ctx.cfg, ctx.spectra, model_c, {"*": start}, per="joint",
+                           seed=ctx.seed, chi2=True)
+            if pairs is None or _preferred(ctx, cand, fitted[0][1], pairs[0][1]):
+                pairs = fitted
         reference, value_before = ctx.joint_ref, ctx.joint_value
     else:
         pairs = _best_of_variants(ctx, cand, model_c, explore)
@@ -209,8 +215,9 @@ def _added_means(ctx: _Context, model_c, pairs) -> dict[str, float]:
 
 def _globally(ctx: _Context, cands: list[Candidate]) -> None:
     """While the best plausible candidate leaves some unit above its noise floor, refit
-    the best candidate not yet refitted that passes the fixed bar by the default global
-    strategy (multistart over the box, each unit not at its floor), at most ``GLOBAL``.
+    the best candidate not yet refitted that passes the fixed bar (of an effect not yet
+    refitted, and plausible, where there is one) by the default global strategy
+    (multistart over the box, each unit not at its floor), at most ``GLOBAL``.
 
     The search's fits are local, from the baseline's optimum, and a baseline that
     absorbed the missing effect into its own parameters can hold the right candidate in
@@ -219,16 +226,23 @@ def _globally(ctx: _Context, cands: list[Candidate]) -> None:
     floor) was named instead. A candidate that explains the data to the noise floor
     leaves nothing for another to gain but parameters, so the search stops there."""
     tried: set[int] = set()
+    effects: set[str] = set()
     for _ in range(GLOBAL):
         ranked = sorted(cands, key=lambda c: c.delta_bic)
         plausible = [c for c in ranked if not _implausible(ctx, c)]
         if plausible and at_floor(plausible[0]):
             return
-        todo = [c for c in ranked if id(c) not in tried and c.delta_bic < SIGNIFICANT_DBIC]
+        # an effect not yet refitted before another place of one that was (the places
+        # of an effect were explored alike, and four refits of one attached mass say
+        # nothing of a loss factor held in another basin), a plausible one first
+        todo = sorted((c for c in ranked if id(c) not in tried
+                       and c.delta_bic < SIGNIFICANT_DBIC),
+                      key=lambda c: (c.name in effects, _implausible(ctx, c), c.delta_bic))
         if not todo:
             return
         cand = todo[0]
         tried.add(id(cand))
+        effects.add(cand.name)
         _global_refit(ctx, cand)
 
 
