@@ -41,7 +41,7 @@ from ..fit.metrics import SIGNIFICANT_DBIC
 from ..config import DEFAULT_OPTIMIZER
 from .candidates import (candidates, config_entry, softening_guess, softening_kn_max,
                          softening_starts, trends, variants)
-from .search import (Candidate, Score, clipped_start, fit_values, mean_values,
+from .search import (Candidate, Score, best_start, clipped_start, fit_values, mean_values,
                      refit, score_fits, SEARCH_OBJECTIVE, SEARCH_OPTIONS)
 
 EXPLORE = 2      # candidates refitted from many starts after the first ranking
@@ -184,14 +184,8 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
         starts = [{**ctx.base_start, **guess},
                   *({**joint_base, **s} for s in softening_starts(
                       model_c, spec_c, cand.at, joint_base, sessions))]
-        # every start is fitted: the start of lowest chi-square need not end lowest (a
-        # per-session baseline at its floor says little about where the joint optimum is)
-        pairs = None
-        for start in starts:
-            fitted = refit(ctx.cfg, ctx.spectra, model_c, {"*": start}, per="joint",
-                           seed=ctx.seed, chi2=True)
-            if pairs is None or _preferred(ctx, cand, fitted[0][1], pairs[0][1]):
-                pairs = fitted
+        pairs = refit(ctx.cfg, ctx.spectra, model_c, {"*": best_start(ctx.cfg, ctx.spectra, model_c, starts)},
+                      per="joint", seed=ctx.seed, chi2=True)
         reference, value_before = ctx.joint_ref, ctx.joint_value
     else:
         pairs = _best_of_variants(ctx, cand, model_c, explore)
