@@ -79,3 +79,14 @@ def test_its_fit_is_the_least_chi_square_and_the_noise_floor_keeps_it(study):
     n = 2 * FREQ.size * len(ERRORS)
     assert chi2 < _chi_square_by_hand(model, spectra, problem, problem.x0)
     assert abs(chi2 / (n - len(problem.names)) - 1) < 4 * np.sqrt(2 / n)
+
+
+def test_the_noise_floor_keeps_a_chi_square_fit_without_judging_it_again(study, monkeypatch):
+    """A fit by this objective is the chi-square fit, so the noise floor takes it as it
+    is: no optimality check (nor refit) of the scaled residuals is made."""
+    import seatfit.fit.verdict as verdict
+    _, _, problem = _joint_problem(study)
+    x = minimize("gradient", problem, np.random.default_rng(0), maxiter=3).x   # not at the end
+    calls = []
+    monkeypatch.setattr(verdict, "optimality", lambda *a, **k: calls.append(1) or 1.0)
+    assert np.array_equal(chi2_refit(problem, x), x) and not calls

@@ -221,7 +221,8 @@ def chi2_refit(problem, x: np.ndarray) -> np.ndarray:
 
 
 def _proportional(a: np.ndarray, b: np.ndarray, rtol: float = 1e-9) -> bool:
-    """Whether ``a = c b`` for one constant c > 0, to ``rtol`` of |a|."""
+    """Whether ``a = c b`` for one constant c != 0, to ``rtol`` of |a| (the sign is the
+    residual's convention: model - measured or measured - model)."""
     a, b = np.asarray(a, dtype=float).ravel(), np.asarray(b, dtype=float).ravel()
     if a.shape != b.shape or not (np.isfinite(a).all() and np.isfinite(b).all()):
         return False
@@ -229,7 +230,7 @@ def _proportional(a: np.ndarray, b: np.ndarray, rtol: float = 1e-9) -> bool:
     if bb == 0.0:
         return False
     c = float(a @ b) / bb
-    return c > 0 and float(np.linalg.norm(a - c * b)) <= rtol * float(np.linalg.norm(a))
+    return c != 0 and float(np.linalg.norm(a - c * b)) <= rtol * float(np.linalg.norm(a))
 
 
 def noise_floor(problem, x: np.ndarray) -> tuple[str, float | None, float | None, float]:
