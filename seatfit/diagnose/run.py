@@ -45,9 +45,9 @@ from .search import (Candidate, Score, best_start, clipped_start, fit_values, me
                      refit, score_fits, SEARCH_OBJECTIVE, SEARCH_OPTIONS)
 
 EXPLORE = 2      # candidates refitted from many starts after the first ranking
-                 # (and their effects at every other place: a first guess at the
-                 # right place can land in a wrong basin, below the bar; 3 found
-                 # fore-aft #41's soft link but cost 10x on #17 and #21)
+                 # (their effects at every other place are then refitted from their
+                 # values: ``_transfer``; 3 found fore-aft #41's soft link but cost 10x
+                 # on #17 and #21)
 GLOBAL = 4       # candidates refitted by the default global strategy, at most
 
 
@@ -110,15 +110,18 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     cands = candidates(spec, failures, kinds, outputs, stiffness_trends, channels,
                        n_magnitudes, ctx.band)
     # stage 1: every candidate from its first guess; stage 2: explore the best few, and
-    # their effects at every other place (places searched alike)
+    # refit their effects at every other place from what they found
     for i, cand in enumerate(cands):
         if progress:
             progress(i, len(cands), cand)
         _search(ctx, cand, explore=False)
     local = [c for c in sorted(cands, key=lambda c: c.delta_bic) if not c.joint]
-    names = {c.name for c in local[:EXPLORE]}
-    for cand in local[:EXPLORE] + [c for c in local[EXPLORE:] if c.name in names]:
+    for cand in local[:EXPLORE]:
         _search(ctx, cand, explore=True)
+    for top in local[:EXPLORE]:
+        for cand in local[EXPLORE:]:
+            if cand.name == top.name:
+                _transfer(ctx, top, cand)
     # best first: a candidate that even shared could not come within AMBIGUOUS_DBIC of
     # the best plausible one so far can change neither the top suggestion nor its rivals
     best = math.inf
@@ -156,6 +159,21 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     return Diagnosis(base_fit.objective, float(sum(f.value for f in baseline)), failures,
                      stiffness_trends, identifiability(baseline), ranked, new_fits, refits,
                      calibration)
+
+
+def _transfer(ctx: _Context, top: Candidate, cand: Candidate) -> None:
+    """Search ``cand`` (``top``'s effect at another place) again from ``top``'s fitted
+    values: a first guess at the right place can land in a wrong basin, below the bar,
+    where the explored neighbour found the right resonance or stiffness. Each unit keeps
+    the better fit of the two (``_search``); the guesses revert where neither moved."""
+    fitted = {k: v for k, v in config_entry(top).items()
+              if k not in ("effect", "at", "to", "direction")}
+    own = cand.effect
+    cand.effect = {**own, **fitted}
+    before = cand.delta_bic
+    _search(ctx, cand, explore=False)
+    if not cand.delta_bic < before:
+        cand.effect = own
 
 
 def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
