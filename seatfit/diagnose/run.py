@@ -42,7 +42,7 @@ from ..config import DEFAULT_OPTIMIZER
 from .candidates import (candidates, config_entry, softening_guess, softening_kn_max,
                          softening_starts, trends, variants)
 from .search import (Candidate, Score, best_start, clipped_start, fit_values, mean_values,
-                     refit, score_fits, SEARCH_OBJECTIVE, SEARCH_OPTIONS)
+                     refit, score_fits, study_value, SEARCH_OBJECTIVE, SEARCH_OPTIONS)
 
 EXPLORE = 2      # candidates refitted from many starts after the first ranking
                  # (their effects at every other place are then refitted from their
@@ -378,15 +378,15 @@ def _polish(ctx: _Context, cand: Candidate, converge: bool) -> None:
     The others keep their chi-square fits (``SEARCH_OBJECTIVE``, inverse-variance
     weights: what they were judged by), and both values are the study's objective on
     the same footing: ``value_after`` at those fits, ``value_before`` at the baseline's
-    chi-square fit (:func:`_study_value`)."""
+    chi-square fit (:func:`.search.study_value`)."""
     model_c = build(apply_effects(ctx.spec, [cand.effect]))
     per = "joint" if cand.joint else ctx.per
     cfg = fixed_cfg(ctx.cfg, cand.shared) if cand.shared else ctx.cfg
     if not converge:
         cand.fits = [f for _, f in cand.pairs]
-        cand.value_after = _study_value(cfg, ctx.spectra, model_c, per, cand.fits)
+        cand.value_after = study_value(cfg, ctx.spectra, model_c, per, cand.fits)
         reference = ctx.joint_pairs if cand.joint else ctx.reference_pairs
-        cand.value_before = _study_value(ctx.cfg, ctx.spectra, ctx.model, per,
+        cand.value_before = study_value(ctx.cfg, ctx.spectra, ctx.model, per,
                                          [f for _, f in reference])
         return
     starts = {f.unit: f.values for _, f in cand.pairs}
@@ -396,9 +396,3 @@ def _polish(ctx: _Context, cand: Candidate, converge: bool) -> None:
     cand.fits = fits
     cand.value_after = float(sum(f.value for f in fits))
 
-
-def _study_value(cfg, spectra, model, per: str, fits: list[FitRecord]) -> float:
-    """The study's own objective (summed over units) at the parameters of ``fits``."""
-    units = dict(plan(cfg, spectra, model, per=per))
-    return float(sum(units[f.unit].objective(fit_values(units[f.unit], f)[None, :])[0]
-                     for f in fits))

@@ -143,6 +143,13 @@ def refit(cfg, spectra, model, starts: dict[str, dict], *, per=None, sessions=No
     return out
 
 
+def study_value(cfg, spectra, model, per: str, fits: list[FitRecord]) -> float:
+    """The study's own objective (summed over units) at the parameters of ``fits``."""
+    units = dict(plan(cfg, spectra, model, per=per))
+    return float(sum(units[f.unit].objective(fit_values(units[f.unit], f)[None, :])[0]
+                     for f in fits))
+
+
 def mean_values(fits: list[FitRecord]) -> dict:
     names = fits[0].params
     return {n: float(np.mean([f.params[n].value for f in fits])) for n in names}
