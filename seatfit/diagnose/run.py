@@ -165,7 +165,7 @@ def _transfer(ctx: _Context, top: Candidate, cand: Candidate) -> None:
     """Search ``cand`` (``top``'s effect at another place) again from ``top``'s fitted
     values: a first guess at the right place can land in a wrong basin, below the bar,
     where the explored neighbour found the right resonance or stiffness. Each unit keeps
-    the better fit of the two (``_search``); the guesses revert where neither moved."""
+    the better fit of the two (``_search``); its guesses revert where its BIC did not fall."""
     fitted = {k: v for k, v in config_entry(top).items()
               if k not in ("effect", "at", "to", "direction")}
     own = cand.effect
