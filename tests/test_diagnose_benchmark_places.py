@@ -8,6 +8,8 @@ at the wrong place; the truth is the study's own drawn effect, which diagnose ne
 A file of its own: the suite's workers take a file each.
 """
 
+import math
+
 import pytest
 
 from test_diagnose_benchmark_cases import _diagnose
@@ -19,5 +21,5 @@ def test_an_attached_mass_at_the_base_is_not_named_at_a_body(tmp_path):
     top = next(s for s in out["suggestions"] if s["significant"])
     assert (top["effect"], top["at"]) == ("attached_mass", "base")
     m, k = top["params"]["m_a_base"], top["params"]["k_a_base"]
-    assert (k / m) ** 0.5 / (2 * 3.141592653589793) == pytest.approx(study.effect["f0_hz"],
+    assert (k / m) ** 0.5 / (2 * math.pi) == pytest.approx(study.effect["f0_hz"],
                                                                      rel=0.15)

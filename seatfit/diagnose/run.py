@@ -17,7 +17,7 @@ them.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -44,10 +44,9 @@ from .candidates import (candidates, config_entry, softening_guess, softening_kn
 from .search import (Candidate, Score, best_start, clipped_start, fit_values, mean_values,
                      refit, score_fits, study_value, SEARCH_OBJECTIVE, SEARCH_OPTIONS)
 
-EXPLORE = 2      # candidates refitted from many starts after the first ranking
-                 # (their effects at every other place are then refitted from their
-                 # values: ``_transfer``; 3 found fore-aft #41's soft link but cost 10x
-                 # on #17 and #21)
+EXPLORE = 2      # candidates refitted from many starts after the first ranking (their
+                 # effects at the other places then from their values: ``_transfer``; 3
+                 # found fore-aft #41's soft link but cost 10x on #17 and #21)
 GLOBAL = 4       # candidates refitted by the default global strategy, at most
 
 
@@ -71,6 +70,7 @@ class _Context:
     joint_ref: Score | None = None    # ... and jointly over all sessions (for softening)
     joint_pairs: list | None = None
     joint_value: float | None = None  # the joint baseline's value by the study's objective
+    chi2_values: dict = field(default_factory=dict)  # joint? -> that at the chi-square fits
 
 
 def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
@@ -385,9 +385,11 @@ def _polish(ctx: _Context, cand: Candidate, converge: bool) -> None:
     if not converge:
         cand.fits = [f for _, f in cand.pairs]
         cand.value_after = study_value(cfg, ctx.spectra, model_c, per, cand.fits)
-        reference = ctx.joint_pairs if cand.joint else ctx.reference_pairs
-        cand.value_before = study_value(ctx.cfg, ctx.spectra, ctx.model, per,
-                                         [f for _, f in reference])
+        if cand.joint not in ctx.chi2_values:
+            reference = ctx.joint_pairs if cand.joint else ctx.reference_pairs
+            ctx.chi2_values[cand.joint] = study_value(ctx.cfg, ctx.spectra, ctx.model, per,
+                                                      [f for _, f in reference])
+        cand.value_before = ctx.chi2_values[cand.joint]
         return
     starts = {f.unit: f.values for _, f in cand.pairs}
     effects = (*ctx.base_effects, cand.effect)
