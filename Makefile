@@ -16,9 +16,11 @@ $(STAMP): pyproject.toml
 
 # Two workers (or one per core), each taking whole test files so module fixtures are
 # built once; `make test PYTEST_ARGS=` runs in one process.
+# One BLAS thread per process (seatfit/threads.py): the workers already fill the cores.
 PYTEST_ARGS ?= -n auto --dist loadfile
+ONE_BLAS_THREAD := OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1
 test: install
-	$(PY) -m pytest -q --durations=15 $(PYTEST_ARGS)
+	$(ONE_BLAS_THREAD) $(PY) -m pytest -q --durations=15 $(PYTEST_ARGS)
 
 # The user's loop on the sample lateral study: estimate + fit, diagnose, refit with
 # the suggested effect, report; the objective before and after is printed.
@@ -31,7 +33,7 @@ demo: install
 	$(VENV)/bin/seatfit report $(DEMO_OUT)/demo-suggested.yaml --out $(DEMO_OUT)/demo-report
 
 bench: install
-	for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+	for b in benchmarks/bench_*.py; do echo "== $$b"; $(ONE_BLAS_THREAD) $(PY) $$b || exit 1; done
 
 sample-data: install
 	$(PY) sample_data/make_sample_data.py

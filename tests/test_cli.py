@@ -99,3 +99,32 @@ def test_installed_entry_point_runs_estimate(study):
     bad = subprocess.run([exe, "estimate", str(path.parent / "missing.yaml")],
                          capture_output=True, text=True)
     assert bad.returncode == 1 and bad.stderr.startswith("error: ") and not bad.stdout
+
+
+# the threads OpenBLAS (numpy's wheel) started with, else what the environment asks for
+BLAS_THREADS = """
+import ctypes, glob, os, sys
+import seatfit.cli
+import numpy
+assert "numpy" in sys.modules
+libs = glob.glob(os.path.join(os.path.dirname(numpy.__file__), "..", "numpy.libs",
+                              "*openblas*"))
+try:
+    print(ctypes.CDLL(libs[0]).scipy_openblas_get_num_threads64_())
+except (IndexError, OSError, AttributeError):
+    print(os.environ["OPENBLAS_NUM_THREADS"])
+"""
+
+
+@pytest.mark.parametrize("user_value", [None, "2"])
+def test_the_command_line_asks_for_one_blas_thread_unless_the_user_chose(user_value):
+    """seatfit/threads.py: set before numpy loads, so OpenBLAS starts one thread; a
+    value the user set is kept."""
+    import os
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}
+    if user_value:
+        env["OPENBLAS_NUM_THREADS"] = user_value
+    out = subprocess.run([sys.executable, "-c", BLAS_THREADS], env=env, capture_output=True,
+                         text=True, check=True).stdout.split()
+    assert out == [user_value or "1"]

@@ -11,9 +11,9 @@ import ast
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "seatfit"
-ROOMS = ("errors", "checks", "jsonable", "standards", "config", "io", "spectral", "models", "simulate",
-         "fit", "effects", "diagnose", "impact", "cohort", "report", "stages", "pipeline",
-         "cli")
+ROOMS = ("errors", "checks", "jsonable", "threads", "standards", "config", "io", "spectral",
+         "models", "simulate", "fit", "effects", "diagnose", "impact", "cohort", "report",
+         "stages", "pipeline", "cli")
 # names that open the store or write a file
 FILE_WRITERS = {"h5py", "write_atomic", "transaction", "read_group", "write_tree", "to_csv",
                 "write_text", "write_bytes", "savefig"}

@@ -11,9 +11,13 @@ with the traceback only under ``--verbose``. Usage errors exit 2 (click).
 
 from __future__ import annotations
 
-import click
+from ..threads import prefer_one_blas_thread
 
-from .. import __version__
+prefer_one_blas_thread()        # before numpy loads (seatfit/threads.py says why)
+
+import click  # noqa: E402
+
+from .. import __version__  # noqa: E402
 from .export import export_command
 from .impact import impact_command
 from .models import models_group

@@ -46,11 +46,8 @@ from ..fit.record import FitRecord
 from ..fit.runner import run_fit
 from ..models.mechanism import build
 from ..models.spec import load_model
+from ..threads import BLAS_ENV     # one BLAS thread per worker: N workers on N cores scale
 
-# one BLAS/OpenMP thread per worker process: N workers on N cores scale
-BLAS_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
-            "VECLIB_MAXIMUM_THREADS": "1", "NUMEXPR_NUM_THREADS": "1",
-            "BLIS_NUM_THREADS": "1"}
 
 
 @dataclass(frozen=True)
