@@ -28,6 +28,27 @@ def test_attached_mass_adds_its_resonance_and_removing_it_restores_the_model():
     assert back.to_dict() == expected
 
 
+def test_an_attached_mass_reaches_every_resonance_of_its_range():
+    """f0_range_hz: the stiffness's box holds k = m (2 pi f)^2 of every f in the range at
+    the guessed mass, so an attached mass at the range's ends has its resonance there."""
+    base = load_model("lateral-3dof-B")
+    effect = {"effect": "attached_mass", "at": "base", "f0_hz": 9.0, "mass_kg": 2.0,
+              "zeta": 0.0}
+    narrow = apply_effects(base, [effect]).parameters["k_a_base"].bounds
+    spec = apply_effects(base, [{**effect, "f0_range_hz": [0.4, 15.0]}])
+    lo, hi = spec.parameters["k_a_base"].bounds
+    for f in (0.4, 15.0):
+        k = 2.0 * (2 * np.pi * f) ** 2
+        assert lo < k < hi
+        model = build(spec)
+        values = {**{n: p.value for n, p in spec.parameters.items()}, "k_a_base": k}
+        assert any(abs(fm - f) < 1e-9 * f for fm, _ in model.modes(values))
+    assert narrow[0] > 2.0 * (2 * np.pi * 0.4) ** 2          # out of reach without it
+    assert spec.parameters["k_a_base"].value == pytest.approx(2.0 * (2 * np.pi * 9.0) ** 2)
+    with pytest.raises(ConfigError, match="f0_range_hz needs 0 < lo <= hi"):
+        apply_effects(base, [{**effect, "f0_range_hz": [5.0, 1.0]}])
+
+
 def test_rigid_mass_adds_a_constant_to_the_apparent_mass():
     base = build(load_model("lateral-3dof-B"))
     spec = apply_effects(load_model("lateral-3dof-B"), [{"effect": "rigid_mass", "mass_kg": 6.0}])

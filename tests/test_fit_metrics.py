@@ -86,6 +86,15 @@ def test_at_bound_and_at_initial_flags():
     x = np.array([0.0005, 0.5, 0.9995, 2.0])
     np.testing.assert_array_equal(metrics.at_bound(x, lo, hi), [True, False, True, False])
     np.testing.assert_array_equal(metrics.at_bound(np.array([0.5]), [0.0], [np.inf]), [False])
+    # a positive range over decades is measured in log x: 900 in [3.9, 1.1e6] is free
+    # (0.1 % of the linear range is 1100), 3.905 is at the bound, as is 1.1e6 - 1
+    wide = (np.full(3, 3.9), np.full(3, 1.1e6))
+    np.testing.assert_array_equal(metrics.at_bound(np.array([900.0, 3.905, 1.1e6 - 1]), *wide),
+                                  [False, True, True])
+    # on a narrow positive range the two measures agree (to within 5 % of the tolerance)
+    narrow = np.array([10.0005, 10.002, 10.5, 10.9995, 10.998])
+    np.testing.assert_array_equal(metrics.at_bound(narrow, np.full(5, 10.0), np.full(5, 11.0)),
+                                  [True, False, False, True, False])
     np.testing.assert_array_equal(metrics.at_initial(x, [0.0005, 0.4, 0.9, 2.0], lo, hi), [True, False, False, True])
 
 

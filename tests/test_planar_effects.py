@@ -84,23 +84,27 @@ def test_a_link_to_ground_holds_the_trunk_still_at_low_frequency_a_link_to_base_
     assert build(spec_b).frf(f, outputs=["com"])["com"][0] == pytest.approx(1.0, abs=2e-3)
 
 
-@pytest.mark.parametrize("point, direction", [(None, None), ("B22", "x")])
+@pytest.mark.parametrize("point, direction", [(None, None), ("B22", "x"), (None, "free")])
 def test_an_attached_mass_at_its_resonance_matches_the_host_with_its_impedance(point,
                                                                                 direction):
     """A mass m on k, c along d at point P, carried by P across d, acts on the host as
     f_d = k* w^2 m / (k* - w^2 m) (k* = k + j w c) along d and as m across d; the host's
-    chest transmissibility with that impedance (solved here) equals the effect's."""
+    chest transmissibility with that impedance (solved here) equals the effect's. A free
+    direction is the fitted angle th_a_trunk (here 1.1 rad from +x towards +z)."""
     base = load_model("vertical-7dof")
     m, f0, zeta = 4.0, 6.5, 0.15
     effect = {"effect": "attached_mass", "at": "trunk", "f0_hz": f0, "mass_kg": m,
               "zeta": zeta}
-    effect.update({} if point is None else {"point": point, "direction": direction})
+    effect.update({} if direction is None else {"direction": direction})
+    effect.update({} if point is None else {"point": point})
     spec = apply_effects(base, [effect])
     p = _values(base)
     k = m * (2 * math.pi * f0) ** 2
     c = 2 * zeta * math.sqrt(k * m)
     jx, jz = trunk_jacobians(p, point)
-    j_along, j_across = (jz, jx) if direction is None else (jx, jz)
+    angle = {None: math.pi / 2, "x": 0.0, "free": 1.1}[direction]
+    j_along = math.cos(angle) * jx + math.sin(angle) * jz
+    j_across = -math.sin(angle) * jx + math.cos(angle) * jz
     th = p["th2_0"]
     chest = np.zeros(7)                       # z of the chest IMU: z_h + s sin - h cos
     chest[1], chest[3] = 1.0, p["s_chest"] * math.cos(th) + p["h_chest"] * math.sin(th)
@@ -113,7 +117,8 @@ def test_an_attached_mass_at_its_resonance_matches_the_host_with_its_impedance(p
                - ks * w ** 2 * m / (ks - w ** 2 * m) * np.outer(j_along, j_along)
                - w ** 2 * m * np.outer(j_across, j_across))
         expected.append(chest @ np.linalg.solve(dyn, host.b_k + 1j * w * host.b_c))
-    got = build(spec).frf(freq, outputs=["trunk"])["trunk"]
+    values = {"th_a_trunk": angle} if direction == "free" else None
+    got = build(spec).frf(freq, values, outputs=["trunk"])["trunk"]
     np.testing.assert_allclose(got, expected, rtol=1e-8)
     without = build(base).frf(freq, outputs=["trunk"])["trunk"]
     assert np.max(np.abs(got / without - 1)) > 0.05          # the mass is visible there

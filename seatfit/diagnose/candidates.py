@@ -76,8 +76,8 @@ def candidates(spec, failures: list[Failure], quantity_kinds: dict[str, str],
     the output channel's, then the input's). With no plate mass, the output channel of
     a quantity no other fitted quantity shares is its output delay.
 
-    On planar models an attached mass is tried at the base and at every moving body's
-    centre of mass, along the excitation; a link from every moving body's centre of mass
+    On planar models an attached mass is tried at the base (along the excitation) and at
+    every moving body's centre of mass along a fitted direction (:func:`_attached`); a link from every moving body's centre of mass
     to the base along the excitation and across it (the other in-plane axis: a backrest
     at the trunk, the seat at the thigh, the floor at the foot, a headrest) and to fixed
     ground along the excitation (hands on a wheel or a rail off the platform): 3 links
@@ -149,8 +149,7 @@ def candidates(spec, failures: list[Failure], quantity_kinds: dict[str, str],
         if f.kind in ("peak", "notch"):
             mass = float(np.clip(0.4 * abs(f.detail["delta"]), 0.5, 30.0)) if am else 5.0
             for at in ["base", *moving]:
-                add({"effect": "attached_mass", "at": at, "f0_hz": f.detail["f_hz"],
-                     "mass_kg": mass})
+                add(_attached(spec, at, f.detail["f_hz"], mass, band_hz))
         elif f.kind == "low_frequency":
             w = 2 * np.pi * f.detail["f_hz"]
             k = float(np.clip(w ** 2 * abs(f.detail["delta"]), 50.0, 1e5)) if am else 2000.0
@@ -174,7 +173,7 @@ def candidates(spec, failures: list[Failure], quantity_kinds: dict[str, str],
     if not failures and band_hz is not None:
         f_mid = math.sqrt(max(band_hz[0], 0.5) * band_hz[1])
         for at in ["base", *moving]:
-            add({"effect": "attached_mass", "at": at, "f0_hz": f_mid, "mass_kg": 5.0})
+            add(_attached(spec, at, f_mid, 5.0, band_hz))
         for q in output_of:
             add_delays(q, 0.002)
             if quantity_kinds.get(q) == "apparent_mass":
@@ -203,6 +202,35 @@ def candidates(spec, failures: list[Failure], quantity_kinds: dict[str, str],
     return list(out.values())
 
 
+def attached_f0s(f0_hz: float, band_hz: tuple[float, float]) -> list[float]:
+    """The resonances an attached mass is tried from: its guess ``f0_hz`` and four spread
+    over the band, twice its lower edge (0.5 Hz at least) to 0.8 of its upper, each more
+    than 15 % from those before it."""
+    lo, hi = band_hz
+    kept: list[float] = []
+    for f in [f0_hz, *np.geomspace(max(lo, 0.5) * 2, hi * 0.8, 4)]:
+        if all(abs(f / k - 1) > 0.15 for k in kept):
+            kept.append(float(f))
+    return kept
+
+
+def _attached(spec, at: str, f0_hz: float, mass_kg: float, band_hz) -> dict:
+    """An attached-mass candidate whose stiffness range holds every resonance it is
+    tried from (:func:`attached_f0s`): each start must be reachable from the others.
+    A range set by the first guess alone (a resonance a factor 5 either way) held a
+    2.2 Hz mass out of reach of a search that started from a failure at 22 Hz.
+    On a planar model a mass at a body moves along a fitted direction (``free``): no
+    failure tells which, and one fixed to the excitation axis cannot take the place of
+    an oblique one (a 143 deg mass at the head was named a link at the trunk)."""
+    effect = {"effect": "attached_mass", "at": at, "f0_hz": f0_hz, "mass_kg": mass_kg}
+    if spec.planar and at != "base":
+        effect["direction"] = "free"
+    if band_hz is not None:
+        f0s = attached_f0s(f0_hz, band_hz)
+        effect["f0_range_hz"] = [min(f0s), max(f0s)]
+    return effect
+
+
 def variants(cand: Candidate, band_hz: tuple[float, float], failures: list[Failure]) -> list[dict]:
     """Starting guesses to try for a candidate: its own, plus the other plausible ones.
 
@@ -213,13 +241,7 @@ def variants(cand: Candidate, band_hz: tuple[float, float], failures: list[Failu
     """
     e = cand.effect
     if e["effect"] == "attached_mass":
-        lo, hi = band_hz
-        f0s = [e["f0_hz"], *np.geomspace(max(lo, 0.5) * 2, hi * 0.8, 4)]
-        kept: list[float] = []
-        for f in f0s:                   # drop guesses within 15 % of one already kept
-            if all(abs(f / k - 1) > 0.15 for k in kept):
-                kept.append(float(f))
-        return [{**e, "f0_hz": f} for f in kept]
+        return [{**e, "f0_hz": f} for f in attached_f0s(e["f0_hz"], band_hz)]
     if e["effect"] == "link":
         return [{**e, "k": e["k"] * s, "c": e["c"] * s} for s in (0.01, 0.1, 1.0, 10.0)]
     return [e]
@@ -232,6 +254,8 @@ def config_entry(candidate: Candidate) -> dict:
         m, k, c = p[f"m_a_{at}"], p[f"k_a_{at}"], p[f"c_a_{at}"]
         e.update(mass_kg=m, f0_hz=math.sqrt(k / m) / (2 * math.pi),
                  zeta=min(max(c / (2 * math.sqrt(k * m)), 1e-3), 1.9))
+        if f"th_a_{at}" in p:                    # direction: free, from where it stood
+            e.update(angle_rad=p[f"th_a_{at}"])
     elif e["effect"] == "link" and p:
         e.update(k=p[f"k_l_{at}"], c=p[f"c_l_{at}"])
     elif e["effect"] == "rigid_mass" and p:

@@ -41,12 +41,13 @@ from ..fit.metrics import SIGNIFICANT_DBIC
 from ..config import DEFAULT_OPTIMIZER
 from .candidates import (candidates, config_entry, softening_guess, softening_kn_max,
                          softening_starts, trends, variants)
-from .search import (Candidate, Score, best_start, clipped_start, fit_values, mean_values,
-                     refit, score_fits, study_value, SEARCH_OBJECTIVE, SEARCH_OPTIONS)
+from .search import (Candidate, Score, added_means, best_start, clipped_start, fit_values,
+                     mean_values, refit, score_fits, study_value, to_explore,
+                     SEARCH_OBJECTIVE, SEARCH_OPTIONS)
 
-EXPLORE = 2      # candidates refitted from many starts after the first ranking (their
-                 # effects at the other places then from their values: ``_transfer``; 3
-                 # found fore-aft #41's soft link but cost 10x on #17 and #21)
+EXPLORE = 2      # candidates explored with the global strategy where no start is
+                 # physical (3 found fore-aft #41's soft link, cost 10x on #17 and #21);
+                 # the best place of every other effect without it (``to_explore``)
 GLOBAL = 4       # candidates refitted by the default global strategy, at most
 
 
@@ -116,11 +117,12 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
             progress(i, len(cands), cand)
         _search(ctx, cand, explore=False)
     local = [c for c in sorted(cands, key=lambda c: c.delta_bic) if not c.joint]
-    for cand in local[:EXPLORE]:
-        _search(ctx, cand, explore=True)
-    for top in local[:EXPLORE]:
-        for cand in local[EXPLORE:]:
-            if cand.name == top.name:
+    tops = to_explore(local, EXPLORE)
+    for cand in tops:
+        _search(ctx, cand, explore=True, wide=cand in local[:EXPLORE])
+    for top in tops:
+        for cand in local:
+            if cand.name == top.name and cand not in tops:
                 _transfer(ctx, top, cand)
     # best first: a candidate that even shared could not come within AMBIGUOUS_DBIC of
     # the best plausible one so far can change neither the top suggestion nor its rivals
@@ -166,9 +168,10 @@ def _transfer(ctx: _Context, top: Candidate, cand: Candidate) -> None:
     values: a first guess at the right place can land in a wrong basin, below the bar,
     where the explored neighbour found the right resonance or stiffness. Each unit keeps
     the better fit of the two (``_search``); its guesses revert where its BIC did not fall."""
-    fitted = {k: v for k, v in config_entry(top).items()
-              if k not in ("effect", "at", "to", "direction")}
-    own = cand.effect
+    own = cand.effect           # (a free direction's guess only where it is free)
+    fitted = {k: v for k, v in config_entry(top).items() if k not in
+              ("effect", "at", "to", "direction", *(() if own.get("direction") == "free"
+                                                    else ("angle_rad",)))}
     cand.effect = {**own, **fitted}
     before = cand.delta_bic
     _search(ctx, cand, explore=False)
@@ -176,8 +179,9 @@ def _transfer(ctx: _Context, top: Candidate, cand: Candidate) -> None:
         cand.effect = own
 
 
-def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
-    """Fit a candidate by chi-square (keeping a better earlier fit) and score it."""
+def _search(ctx: _Context, cand: Candidate, explore: bool, wide: bool = True) -> None:
+    """Fit a candidate by chi-square (keeping a better earlier fit) and score it
+    (``explore``, ``wide``: :func:`_best_of_variants`)."""
     spec_c = apply_effects(ctx.spec, [cand.effect])
     model_c = build(spec_c)
     if cand.joint:
@@ -206,7 +210,7 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
                       per="joint", seed=ctx.seed, chi2=True)
         reference, value_before = ctx.joint_ref, ctx.joint_value
     else:
-        pairs = _best_of_variants(ctx, cand, model_c, explore)
+        pairs = _best_of_variants(ctx, cand, model_c, explore, wide)
         reference, value_before = ctx.reference, float(sum(f.value for f in ctx.baseline))
     if cand.pairs:         # keep each unit's better fit of the two stages
         old = {f.unit: (p, f) for p, f in cand.pairs}
@@ -216,13 +220,7 @@ def _search(ctx: _Context, cand: Candidate, explore: bool) -> None:
     s = score_fits(pairs)
     cand.delta_bic = s.bic - reference.bic
     cand.value_before = value_before
-    cand.params = _added_means(ctx, model_c, pairs)
-
-
-def _added_means(ctx: _Context, model_c, pairs) -> dict[str, float]:
-    """The mean over the units of each parameter the candidate adds to the baseline."""
-    added = [n for n in model_c.param_names if n not in ctx.model.param_names]
-    return {n: float(np.mean([f.params[n].value for _, f in pairs])) for n in added}
+    cand.params = added_means(ctx.model, model_c, pairs)
 
 
 def _globally(ctx: _Context, cands: list[Candidate]) -> None:
@@ -284,7 +282,7 @@ def _global_refit(ctx: _Context, cand: Candidate) -> None:
     delta = s.bic - reference.bic
     if delta < cand.delta_bic:
         cand.pairs, cand.shared, cand.delta_bic = pairs, {}, delta
-        cand.params = _added_means(ctx, model_c, pairs)
+        cand.params = added_means(ctx.model, model_c, pairs)
         _share(ctx, cand, SIGNIFICANT_DBIC)
 
 
@@ -325,15 +323,17 @@ def _preferred(ctx: _Context, cand: Candidate, a: FitRecord, b: FitRecord) -> bo
     return ((_implausible(ctx, cand, a), a.value) < (_implausible(ctx, cand, b), b.value))
 
 
-def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool) -> list[tuple]:
+def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool,
+                      wide: bool = True) -> list[tuple]:
     """Chi-square fits of each unit from warm starts; each unit's best.
 
     The first start is the baseline's values (refitted by chi-square) with the failure's
     guess. With ``explore`` every variant of the guesses (:func:`variants`) is also
     tried, from the baseline's values and from the model's own defaults: a baseline that
     absorbed the missing effect into its parameters can be a poor place to start from.
-    Where no start gives a physical fit (``judge.implausible``), the default global
-    strategy (multistart over the candidate's whole box) is run from the first start.
+    Where no start gives a physical fit (``judge.implausible``) and ``wide``, the default
+    global strategy (multistart over the candidate's whole box) is run from the first
+    start.
     """
     specs = [apply_effects(ctx.spec, [v]) for v in variants(cand, ctx.band, ctx.failures)]
     specs = specs if explore else specs[:1]
@@ -357,7 +357,7 @@ def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool) ->
                           seed=ctx.seed, rng=rng, unit=unit)
             if best is None or _preferred(ctx, cand, fit, best[1]):
                 best = (problem, fit)
-        if explore and _implausible(ctx, cand, best[1]):
+        if explore and wide and _implausible(ctx, cand, best[1]):
             # no start gave a physical fit: the default global strategy over the box
             wide = dict(plan(ctx.cfg, ctx.spectra, model_c, per=ctx.per,
                              starts={unit: starts[0]}, objective=SEARCH_OBJECTIVE,

@@ -111,6 +111,22 @@ def score(pairs) -> Score:
                  sum(independent_count(p, part.size) for (p, _, _), part in zip(pairs, parts)))
 
 
+def to_explore(ranked: list[Candidate], n_best: int) -> list[Candidate]:
+    """The candidates to refit from many starts after the first ranking (``ranked``, best
+    first): the ``n_best`` best, and the best place of every other effect.
+
+    A first guess can land an effect in a wrong basin at every place (an attached mass
+    tried from a failure at the band's top edge, with a true resonance at 2 Hz), and an
+    effect never explored is never found, however many places it is tried at. Exploring
+    one place of each effect costs the number of effects, not of places; its fitted
+    values then start the other places (``run._transfer``)."""
+    out = list(ranked[:n_best])
+    for cand in ranked[n_best:]:
+        if all(c.name != cand.name for c in out):
+            out.append(cand)
+    return out
+
+
 # -- fitting ----------------------------------------------------------------------------
 
 def clipped_start(model, values: dict) -> dict:
@@ -148,6 +164,13 @@ def study_value(cfg, spectra, model, per: str, fits: list[FitRecord]) -> float:
     units = dict(plan(cfg, spectra, model, per=per))
     return float(sum(units[f.unit].objective(fit_values(units[f.unit], f)[None, :])[0]
                      for f in fits))
+
+
+def added_means(model, model_c, pairs) -> dict[str, float]:
+    """The mean over the units (``pairs``) of each parameter ``model_c`` (a candidate's)
+    adds to ``model`` (the baseline's)."""
+    added = [n for n in model_c.param_names if n not in model.param_names]
+    return {n: float(np.mean([f.params[n].value for _, f in pairs])) for n in added}
 
 
 def mean_values(fits: list[FitRecord]) -> dict:

@@ -122,14 +122,23 @@ def _names(spec: ModelSpec, patterns: dict[str, str], at: str, tag: str, effect:
 
 def attached_mass(spec: ModelSpec, at: str = "base", f0_hz: float = 8.0,
                   mass_kg: float = 5.0, zeta: float = 0.2, point: str | None = None,
-                  direction=None) -> ModelSpec:
+                  direction=None, f0_range_hz=None, angle_rad: float | None = None
+                  ) -> ModelSpec:
     """A mass on a spring-damper joined to ``at``; resonance near ``f0_hz`` (guess).
+
+    The stiffness may range over 1/25 to 25 times the guess's, ``mass_kg (2 pi f0_hz)^2``
+    (the resonance a factor 5 either way at the guessed mass); ``f0_range_hz: [lo, hi]``
+    widens that to the stiffnesses of resonances from ``lo`` to ``hi`` at the guessed mass,
+    the same factors beyond (a search over the band must reach a resonance far below or
+    above its first guess), and the damping's range with it.
 
     Planar models: the mass sits at ``point`` of body ``at`` (default the body's centre of
     mass) and moves on the spring along ``direction`` (default the excitation axis; see
     :func:`_planar_direction`), carried by the point across it; its coordinate is the
-    spring's stretch. At the base (which translates along the excitation only) the mass
-    moves along the excitation axis.
+    spring's stretch. ``direction: free`` fits it: a parameter ``th_a_<at>`` (rad, from +x
+    towards +z) starting at ``angle_rad`` (default the excitation axis), free over 0.6 pi
+    either way (a spring's axis and its opposite are one). At the base (which translates
+    along the excitation only) the mass moves along the excitation axis.
     """
     _body_or_base(spec, at, "attached_mass")
     if not 0 < f0_hz < 1000 or mass_kg <= 0 or not 0 <= zeta < 2:
@@ -142,7 +151,19 @@ def attached_mass(spec: ModelSpec, at: str = "base", f0_hz: float = 8.0,
                          "rigidly, every point of it alike (omit point)")
     k = mass_kg * (2 * math.pi * f0_hz) ** 2
     c = 2 * zeta * math.sqrt(k * mass_kg)
-    if spec.planar:
+    f_lo, f_hi = _f0_range(f0_range_hz, f0_hz)
+    k_lo, k_hi = (mass_kg * (2 * math.pi * f) ** 2 for f in (f_lo, f_hi))
+    free = direction == "free"
+    if angle_rad is not None and not free:
+        raise ModelError("effect attached_mass: angle_rad is the first guess of "
+                         "direction=free; give the direction itself otherwise")
+    if free and (not spec.planar or at == "base"):
+        raise ModelError("effect attached_mass: direction=free needs a planar model and a "
+                         "moving body (the base moves along its excitation only)")
+    if free:
+        label = "free"
+        tag = "_".join(filter(None, (point, label)))
+    elif spec.planar:
         (ex, ez), label = _planar_direction(spec, direction, "attached_mass")
         tag = "_".join(filter(None, (point, label)))
     else:
@@ -150,8 +171,17 @@ def attached_mass(spec: ModelSpec, at: str = "base", f0_hz: float = 8.0,
             raise ModelError(f"effect attached_mass: {spec.name} is a chain (one direction, "
                              "bodies without points); omit point and direction")
         label, tag = spec.direction, ""
-    n = _names(spec, {"body": "ma_{}", "coord": f"{label}_a_{{}}", "m": "m_a_{}",
-                      "k": "k_a_{}", "c": "c_a_{}"}, at, tag, "attached_mass")
+    patterns = {"body": "ma_{}", "coord": f"{label}_a_{{}}", "m": "m_a_{}", "k": "k_a_{}",
+                "c": "c_a_{}", **({"th": "th_a_{}"} if free else {})}
+    n = _names(spec, patterns, at, tag, "attached_mass")
+    angle = {}
+    if free:
+        th0 = (0.0 if spec.excitation == "x" else math.pi / 2) if angle_rad is None \
+            else float(angle_rad)
+        angle = {n["th"]: _param(th0, th0 - 0.6 * math.pi, th0 + 0.6 * math.pi, "rad",
+                                 f"attached-mass direction at {at}, from +x towards +z")}
+        (ex, ez), _ = _planar_direction(spec, [f"cos({n['th']})", f"sin({n['th']})"],
+                                        "attached_mass")
     coord = n["coord"]
     element = {"type": "spring_damper", "between": [at, n["body"]], "k": n["k"], "c": n["c"]}
     if not spec.planar:
@@ -175,9 +205,26 @@ def attached_mass(spec: ModelSpec, at: str = "base", f0_hz: float = 8.0,
         elements=[element],
         parameters={
             n["m"]: _param(mass_kg, 0.05, 60.0, "kg", f"attached mass at {at}"),
-            n["k"]: _param(k, k / 25, k * 25, "N/m", f"attached-mass stiffness at {at}"),
-            n["c"]: _param(c, 0.0, 20 * c + 100, "N s/m", f"attached-mass damping at {at}"),
+            n["k"]: _param(k, k_lo / 25, k_hi * 25, "N/m", f"attached-mass stiffness at {at}"),
+            n["c"]: _param(c, 0.0, 40 * zeta * math.sqrt(k_hi * mass_kg) + 100, "N s/m",
+                           f"attached-mass damping at {at}"),
+            **angle,
         })
+
+
+def _f0_range(f0_range_hz, f0_hz: float) -> tuple[float, float]:
+    """``f0_range_hz`` as (lo, hi) Hz, widened to hold the guess ``f0_hz``."""
+    if f0_range_hz is None:
+        return f0_hz, f0_hz
+    try:
+        lo, hi = (float(f) for f in f0_range_hz)
+    except (TypeError, ValueError):
+        raise ModelError(f"effect attached_mass: f0_range_hz must be [lo, hi] in Hz; got "
+                         f"{f0_range_hz!r}") from None
+    if not 0 < lo <= hi < 1000:
+        raise ModelError(f"effect attached_mass: f0_range_hz needs 0 < lo <= hi < 1000 Hz; "
+                         f"got [{lo:g}, {hi:g}]")
+    return min(lo, f0_hz), max(hi, f0_hz)
 
 
 def link(spec: ModelSpec, at: str, to: str = "ground", k: float = 2000.0,

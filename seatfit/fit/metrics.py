@@ -210,13 +210,24 @@ def parameter_stats(jac: np.ndarray, residuals: np.ndarray, rcond: float = 1e-10
 def at_bound(x, lower, upper, rtol: float = 1e-3) -> np.ndarray:
     """True where a parameter lies within ``rtol`` (0.1 %) of its range from a finite bound.
 
-    With one bound infinite the tolerance is ``rtol · max(|x|, 1)``.
+    A range of positive values (0 < lower, upper finite) is measured in ``log x``: a scale
+    parameter free over decades (an attached mass's stiffness, 4 to 1e6 N/m) is no nearer
+    its lower bound at 900 N/m than at 1e6 / 900 below its upper one, where 0.1 % of the
+    linear range (1100 N/m) called everything under it "at the bound". On a narrow range
+    the two measures agree. With one bound infinite the tolerance is
+    ``rtol · max(|x|, 1)``.
     """
     x, lo, hi = (np.asarray(a, dtype=float) for a in (x, lower, upper))
     finite = np.isfinite(lo) & np.isfinite(hi)
+    positive = finite & (lo > 0) & (x > 0)
     tol = rtol * np.where(finite, np.where(finite, hi - lo, 0.0), np.maximum(np.abs(x), 1.0))
     near_lo = np.isfinite(lo) & (x - np.where(np.isfinite(lo), lo, 0.0) <= tol)
     near_hi = np.isfinite(hi) & (np.where(np.isfinite(hi), hi, 0.0) - x <= tol)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        log_tol = rtol * np.log(hi / lo)
+        log_lo, log_hi = np.log(x / lo) <= log_tol, np.log(hi / x) <= log_tol
+    near_lo = np.where(positive, log_lo, near_lo)
+    near_hi = np.where(positive, log_hi, near_hi)
     return near_lo | near_hi
 
 
