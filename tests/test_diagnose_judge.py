@@ -177,3 +177,16 @@ def test_a_candidate_the_data_strongly_disfavour_against_a_credible_rival_is_not
     assert near.dominated is None and significant(near)
     assert small.dominated is None and not significant(small)      # too small itself
     assert wild.dominated is None and overfit.dominated is None
+
+
+def test_the_best_place_of_every_effect_is_explored_not_only_the_best_two():
+    """search.to_explore on a first ranking where one effect takes the two best places:
+    the two, then the best place of each other effect in ranking order, once each."""
+    from seatfit.diagnose.search import Candidate, to_explore
+    order = [("link", "trunk"), ("link", "head"), ("hysteretic_damping", "k31"),
+             ("link", "thigh"), ("attached_mass", "leg"), ("hysteretic_damping", "k22"),
+             ("attached_mass", "trunk"), ("delay", "head")]
+    ranked = [Candidate({"effect": e, "at": at}) for e, at in order]
+    got = [(c.name, c.at) for c in to_explore(ranked, 2)]
+    assert got == [("link", "trunk"), ("link", "head"), ("hysteretic_damping", "k31"),
+                   ("attached_mass", "leg"), ("delay", "head")]

@@ -12,7 +12,7 @@ from conftest import write_config
 from seatfit import pipeline
 from seatfit.config import load_config
 from seatfit.diagnose.residuals import Failure
-from seatfit.diagnose.candidates import candidates
+from seatfit.diagnose.candidates import candidates, variants
 from seatfit.effects import apply_effects
 from seatfit.errors import ConfigError
 from seatfit.io.store import transaction, write_tree
@@ -177,6 +177,19 @@ def test_candidates_on_a_planar_model_try_links_and_attached_masses_everywhere()
     assert {c.at for c in cands if c.name == "attached_mass"} == {"base", *bodies}
     for c in cands:                    # every candidate applies to the model
         apply_effects(spec, [c.effect])
+    # with a band: an attached mass at a body moves along a fitted direction, and the
+    # stiffness range of each holds k = m (2 pi f)^2 of every start it is tried from
+    band = (0.25, 22.0)
+    cands = candidates(spec, [peak], {"head": "transmissibility"}, {"head": "head"}, {},
+                       band_hz=band)
+    masses = [c for c in cands if c.name == "attached_mass"]
+    assert {c.at for c in masses if c.effect.get("direction") == "free"} == set(bodies)
+    for c in masses:
+        lo, hi = apply_effects(spec, [c.effect]).parameters[f"k_a_{c.at}"].bounds
+        starts = variants(c, band, [peak])
+        assert len(starts) == 5 and min(v["f0_hz"] for v in starts) == pytest.approx(1.0)
+        for v in starts:
+            assert lo < v["mass_kg"] * (2 * math.pi * v["f0_hz"]) ** 2 < hi
 
 
 # -- diagnose on a synthetic 7-DOF study ---------------------------------------------------
