@@ -202,13 +202,11 @@ BACKREST = {"effect": "link", "at": "trunk", "to": "base", "direction": "x", "k"
             "c": 500.0}
 
 
-def test_diagnose_finds_a_backrest_link_at_the_trunk_of_the_7dof_model(study, tmp_path):
+def _seven_dof_study(study, effect):
     """One session of head, chest, thigh and leg transmissibilities made by vertical-7dof
-    with a fore-aft spring-damper between the trunk and the moving seat back (k 1e4 N/m,
-    c 500 N s/m: the responses change by up to 27, 16, 7 and 5 %), 1 % complex noise; the
-    joint torsional parameters are fixed (known) to keep the search small. diagnose names
-    the link at the trunk first, significant, with about the true stiffness, and the
-    config it writes holds the link to the base along x."""
+    with ``effect``, 1 % complex noise, the joint torsional parameters fixed (known) to
+    keep the search small, fitted: the config's path and each response's largest
+    relative change by the effect."""
     path, config = study
     outputs = ["head", "trunk", "thigh", "leg"]
     config["sessions"] = [dict(config["sessions"][0], id="e1", magnitude=1.0)]
@@ -220,11 +218,10 @@ def test_diagnose_finds_a_backrest_link_at_the_trunk_of_the_7dof_model(study, tm
                      "seed": 3, "per": "session"}
     write_config(path, config)
     base = load_model("vertical-7dof")
-    truth = apply_effects(base, [BACKREST])
+    truth = apply_effects(base, [effect])
     H = build(truth).frf(FREQ_7DOF)
     H0 = build(base).frf(FREQ_7DOF)
     change = [np.max(np.abs(H[n] / H0[n] - 1)) for n in outputs]
-    assert 0.05 <= min(change) and max(change) <= 0.30, change
     rng = np.random.default_rng(0)
     cfg = load_config(path)
     psd = np.full(len(FREQ_7DOF), 1.0 / (FREQ_7DOF[-1] - FREQ_7DOF[0]))
@@ -237,6 +234,16 @@ def test_diagnose_finds_a_backrest_link_at_the_trunk_of_the_7dof_model(study, tm
                       np.full(len(FREQ_7DOF), ERROR), 20, psd)
             write_tree(group.create_group(n), frf.to_tree())
     pipeline.fit(path)
+    return path, change
+
+
+def test_diagnose_finds_a_backrest_link_at_the_trunk_of_the_7dof_model(study, tmp_path):
+    """A fore-aft spring-damper between the trunk and the moving seat back (k 1e4 N/m,
+    c 500 N s/m: the responses change by up to 27, 16, 7 and 5 %): diagnose names the
+    link at the trunk first, significant, with about the true stiffness, and the config
+    it writes holds the link to the base along x."""
+    path, change = _seven_dof_study(study, BACKREST)
+    assert 0.05 <= min(change) and max(change) <= 0.30, change
     written = tmp_path / "suggested.yaml"
     out = pipeline.diagnose(path, write_config=written)
     top = out["suggestions"][0]
@@ -246,3 +253,26 @@ def test_diagnose_finds_a_backrest_link_at_the_trunk_of_the_7dof_model(study, tm
     (entry,) = yaml.safe_load(written.read_text())["model"]["effects"]
     assert {k: entry[k] for k in ("effect", "at", "to", "direction")} == {
         "effect": "link", "at": "trunk", "to": "base", "direction": "x"}
+
+
+# an oblique mass at the head (the benchmark's vertical 7-DOF study 10, 1-15 Hz here):
+# 143 deg from +x towards +z, 2 kg at 3.6 Hz
+OBLIQUE = {"effect": "attached_mass", "at": "head", "f0_hz": 3.6, "mass_kg": 2.0,
+           "zeta": 0.1, "direction": 2.5}
+
+
+def test_diagnose_finds_an_oblique_mass_at_the_head_and_its_direction(study):
+    """A mass on a spring moving at 143 deg at the head: fixed to the excitation axis, no
+    attached mass could stand in for it (a link at the trunk was named), and a stiffness
+    range set by a first guess at another frequency held it out of reach. diagnose names
+    it at the head, with its resonance, mass and direction (mod pi)."""
+    path, change = _seven_dof_study(study, OBLIQUE)
+    assert 0.05 <= max(change) <= 0.30, change
+    out = pipeline.diagnose(path)
+    top = out["suggestions"][0]
+    assert (top["effect"], top["at"]) == ("attached_mass", "head"), out["suggestions"][:3]
+    assert top["significant"]
+    p = top["params"]
+    assert math.sqrt(p["k_a_head"] / p["m_a_head"]) / (2 * math.pi) == pytest.approx(3.6, rel=0.05)
+    assert p["m_a_head"] == pytest.approx(2.0, rel=0.15)
+    assert abs(math.remainder(p["th_a_head"] - 2.5, math.pi)) < 0.1
