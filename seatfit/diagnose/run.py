@@ -110,19 +110,19 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     channels = {m.quantity: m.channels for m in units[0][1].measured}
     cands = candidates(spec, failures, kinds, outputs, stiffness_trends, channels,
                        n_magnitudes, ctx.band)
-    # stage 1: every candidate from its first guess; stage 2: explore the best few, and
-    # refit their effects at every other place from what they found
+    # stage 1: every candidate from its first guess; stage 2: explore the best two and
+    # every other effect's best place, then refit each at its other places from those
     for i, cand in enumerate(cands):
         if progress:
             progress(i, len(cands), cand)
         _search(ctx, cand, explore=False)
     local = [c for c in sorted(cands, key=lambda c: c.delta_bic) if not c.joint]
     tops = to_explore(local, EXPLORE)
-    for cand in tops:
-        _search(ctx, cand, explore=True, wide=cand in local[:EXPLORE])
+    for i, cand in enumerate(tops):             # (to_explore keeps the best EXPLORE first)
+        _search(ctx, cand, explore=True, wide=i < EXPLORE)
     for top in tops:
         for cand in local:
-            if cand.name == top.name and cand not in tops:
+            if cand.name == top.name and all(cand is not t for t in tops):
                 _transfer(ctx, top, cand)
     # best first: a candidate that even shared could not come within AMBIGUOUS_DBIC of
     # the best plausible one so far can change neither the top suggestion nor its rivals
