@@ -263,7 +263,7 @@ def _global_refit(ctx: _Context, cand: Candidate) -> None:
     model_c = build(apply_effects(ctx.spec, [cand.effect]))
     per = "joint" if cand.joint else ctx.per
     current = {f.unit: f for _, f in cand.pairs}
-    starts = {u: {**f.values, **cand.shared} for u, f in current.items()}
+    starts = {u: clipped_start(model_c, {**f.values, **cand.shared}) for u, f in current.items()}
     pairs = []
     for i, (unit, problem) in enumerate(plan(ctx.cfg, ctx.spectra, model_c, per=per,
                                              starts=starts, objective=SEARCH_OBJECTIVE,

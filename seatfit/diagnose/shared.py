@@ -30,6 +30,7 @@ from ..fit.optimizers import gradient
 from ..fit.runner import run_fit
 from ..fit.plan import plan
 from .judge import at_edge
+from .search import clipped_start
 
 
 class SharedProblem:
@@ -111,6 +112,8 @@ def fit_shared(cfg, spectra, model, starts: dict[str, dict], shared: list[str], 
     how many of them sit on a bound of their range other than a null 0
     (``judge.at_edge``)); ``options`` the stacked fit's (the gradient's)."""
     options = dict(options or {})
+    # each unit's fit may come from a box of another guess (``run._transfer``): inside
+    starts = {unit: clipped_start(model, values) for unit, values in starts.items()}
     free = plan(cfg, spectra, model, per=per, objective=objective, weights=weights,
                 starts=starts)
     xs = [np.array([starts[unit].get(n, x) for n, x in zip(p.names, p.x0)])
