@@ -93,6 +93,26 @@ def test_a_rigid_mass_shared_by_three_sessions_is_recovered_and_counted_once(stu
     assert shared.ssr >= alone.ssr * (1 - 1e-6)     # fewer free parameters: no lower SSR
 
 
+def test_a_start_from_a_box_of_another_guess_is_moved_inside_and_still_recovers(study):
+    """A unit may keep a fit made in another box of the same effect (run._transfer moves
+    a candidate's guesses, and an attached mass's stiffness range with them): its values
+    start the shared fit from just inside the current bounds, where a start outside them
+    raised (fore-aft benchmark study 35)."""
+    cfg, spectra = _sessions(study, np.random.default_rng(3))
+    model = build(apply_effects(load_model("lateral-3dof-B"),
+                                [{"effect": "rigid_mass", "at": "base", "mass_kg": 1.0}]))
+    own = refit(cfg, spectra, model, {u: dict(zip(p.names, p.x0))
+                                      for u, p in plan(cfg, spectra, model)}, chi2=True)
+    starts = {f.unit: dict(f.values) for _, f in own}
+    lo, hi = model.spec.parameters["m_rigid"].bounds
+    starts[own[0][1].unit]["m_rigid"] = hi + 15.0
+    pairs, values, edges = fit_shared(cfg, spectra, model, starts, ["m_rigid"],
+                                      per="session", seed=1, objective=SEARCH_OBJECTIVE,
+                                      weights="inverse_variance")
+    assert edges == 0 and lo < values["m_rigid"] < hi
+    assert values["m_rigid"] == pytest.approx(RIGID_KG, rel=0.05)
+
+
 def test_sharing_is_tried_only_where_the_saved_penalty_could_make_it_significant():
     # 3 sessions, 2 parameters, N' = 100: sharing saves 2 * 2 * ln 100 = 18.4
     assert worth_sharing(5.0, 3, 2, 100.0, -10.0)          # 5 - 18.4 < -10
