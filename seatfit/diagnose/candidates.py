@@ -77,13 +77,13 @@ def candidates(spec, failures: list[Failure], quantity_kinds: dict[str, str],
     a quantity no other fitted quantity shares is its output delay.
 
     On planar models an attached mass is tried at the base (along the excitation) and at
-    every moving body's centre of mass along a fitted direction (:func:`_attached`); a link from every moving body's centre of mass
-    to the base along the excitation and across it (the other in-plane axis: a backrest
-    at the trunk, the seat at the thigh, the floor at the foot, a headrest) and to fixed
-    ground along the excitation (hands on a wheel or a rail off the platform): 3 links
-    per body, 15 on the 7-DOF model. Named points and the other directions are left to
-    the user (``model.effects``): they multiply the candidates without a failure
-    signature that tells them apart.
+    every moving body's centre of mass along a fitted direction (:func:`_attached`); a
+    link from every moving body's centre of mass to the base along the excitation and
+    across it (the other in-plane axis: a backrest at the trunk, the seat at the thigh,
+    the floor at the foot, a headrest) and to fixed ground along the excitation (hands on
+    a wheel or a rail off the platform): 3 links per body, 15 on the 7-DOF model. Named
+    points and the links' other directions are left to the user (``model.effects``):
+    they multiply the candidates without a failure signature that tells them apart.
     """
     moving = [b for b, body in spec.bodies.items() if body.moves_with is None]
     out: dict[tuple, Candidate] = {}
