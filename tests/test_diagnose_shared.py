@@ -13,7 +13,7 @@ import pytest
 
 from conftest import write_config
 from seatfit.config import load_config
-from seatfit.diagnose.search import SEARCH_OBJECTIVE, refit, score_fits
+from seatfit.diagnose.search import SEARCH_OBJECTIVE, better_reference, refit, score_fits
 from seatfit.diagnose.shared import SharedProblem, fit_shared, worth_sharing
 from seatfit.effects import apply_effects
 from seatfit.fit.plan import plan
@@ -26,10 +26,10 @@ RIGID_KG = 3.0
 SCALES = (0.8, 1.0, 1.25)          # each session's body stiffnesses, times the published
 
 
-def _sessions(study, rng):
+def _sessions(study, rng, rigid_kg=RIGID_KG):
     path, config = study
     spec = apply_effects(load_model("lateral-3dof-B"),
-                         [{"effect": "rigid_mass", "at": "base", "mass_kg": RIGID_KG}])
+                         [{"effect": "rigid_mass", "at": "base", "mass_kg": rigid_kg}])
     model = build(spec)
     values = {n: p.value for n, p in spec.parameters.items()}
     freq = np.arange(2, 161) * 0.125
@@ -111,6 +111,42 @@ def test_a_start_from_a_box_of_another_guess_is_moved_inside_and_still_recovers(
                                       weights="inverse_variance")
     assert edges == 0 and lo < values["m_rigid"] < hi
     assert values["m_rigid"] == pytest.approx(RIGID_KG, rel=0.05)
+
+
+def test_a_baseline_that_stopped_short_is_refitted_from_where_a_null_candidate_went(study):
+    """search.better_reference on a control (nothing on the plate): the baseline's
+    chi-square fit stopped after two steps from stiffnesses 1.6 times too high; a rigid
+    mass candidate fitted from the truth reaches the noise level with its mass near 0.
+    Each unit is refitted from the candidate's body values and keeps its lower fit: the
+    noise level (E r² = 1 per part), so the candidate's gain is no gain. A unit whose
+    candidate went nowhere better keeps its reference fit."""
+    cfg, spectra = _sessions(study, np.random.default_rng(5), rigid_kg=0.0)
+    base = build(load_model("lateral-3dof-B"))
+    truth = {n: p.value for n, p in load_model("lateral-3dof-B").parameters.items()}
+    stiff = [n for n, p in base.spec.parameters.items() if p.units == "N/m"]
+    scale = dict(zip(spectra, SCALES))
+    short = refit(cfg, spectra, base, {u: {**truth, **{n: truth[n] * scale[u] * 1.6
+                                                       for n in stiff}} for u in spectra},
+                  chi2=True, options={"maxiter": 2})
+    cand = build(apply_effects(load_model("lateral-3dof-B"),
+                               [{"effect": "rigid_mass", "at": "base", "mass_kg": 0.5}]))
+    near = refit(cfg, spectra, cand, {u: {**truth, **{n: truth[n] * scale[u] for n in stiff},
+                                          "m_rigid": 0.0} for u in spectra}, chi2=True)
+    for _, f in near:
+        assert abs(f.params["m_rigid"].value) < 0.3      # a null effect (truth 0 kg)
+    worse = refit(cfg, spectra, cand, {u: {**truth, "m_rigid": 0.0} for u in spectra},
+                  chi2=True, options={"maxiter": 1})
+    assert score_fits(short).ssr / score_fits(short).n > 3       # stopped short
+    got = better_reference(cfg, spectra, base, short, [worse, near], per="session", seed=1)
+    assert [f.unit for _, f in got] == [f.unit for _, f in short]
+    for (_, g), (_, s_) in zip(got, short):
+        assert g.value <= s_.value
+        assert "m_rigid" not in g.params
+    s = score_fits(got)
+    assert s.ssr / s.n == pytest.approx(1.0, rel=0.25)
+    # nothing lower to reach: the reference is kept as it is
+    kept = better_reference(cfg, spectra, base, got, [worse], per="session", seed=1)
+    assert [f.value for _, f in kept] == pytest.approx([f.value for _, f in got], rel=1e-6)
 
 
 def test_sharing_is_tried_only_where_the_saved_penalty_could_make_it_significant():

@@ -33,10 +33,11 @@ from .calibrate import calibrate
 from .holdout import HoldOut
 from .result import Diagnosis
 from .baseline import baseline_per, converged_baseline, from_siblings, identifiability
-from .judge import (AMBIGUOUS_DBIC, ambiguity, at_floor, effect_size, implausible,
-                    mark_dominated, reached, significant)
+from .judge import (AMBIGUOUS_DBIC, ambiguity, effect_size, implausible, mark_dominated,
+                    significant)
+from .refine import globally, implausible_fit, preferred, rebase, share
 from .residuals import find_failures
-from .shared import fit_shared, fixed_cfg, worth_sharing
+from .shared import fixed_cfg
 from ..fit.metrics import SIGNIFICANT_DBIC
 from ..config import DEFAULT_OPTIMIZER
 from .candidates import (candidates, config_entry, softening_guess, softening_kn_max,
@@ -48,7 +49,6 @@ from .search import (Candidate, Score, added_means, best_start, clipped_start, f
 EXPLORE = 2      # candidates explored with the global strategy where no start is
                  # physical (3 found fore-aft #41's soft link, cost 10x on #17 and #21);
                  # the best place of every other effect without it (``to_explore``)
-GLOBAL = 4       # candidates refitted by the default global strategy, at most
 
 
 @dataclass
@@ -128,10 +128,11 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     # the best plausible one so far can change neither the top suggestion nor its rivals
     best = math.inf
     for cand in sorted(cands, key=lambda c: c.delta_bic):
-        _share(ctx, cand, min(SIGNIFICANT_DBIC, best + AMBIGUOUS_DBIC))
-        if not _implausible(ctx, cand):
+        share(ctx, cand, min(SIGNIFICANT_DBIC, best + AMBIGUOUS_DBIC))
+        if not implausible_fit(ctx, cand):
             best = min(best, cand.delta_bic)
-    _globally(ctx, cands)
+    globally(ctx, cands)
+    rebase(ctx, cands)
     holdout = HoldOut(cfg, spectra, seed)
     for i, cand in enumerate(cands):
         searched = [f for _, f in cand.pairs]
@@ -214,113 +215,13 @@ def _search(ctx: _Context, cand: Candidate, explore: bool, wide: bool = True) ->
         reference, value_before = ctx.reference, float(sum(f.value for f in ctx.baseline))
     if cand.pairs:         # keep each unit's better fit of the two stages
         old = {f.unit: (p, f) for p, f in cand.pairs}
-        pairs = [(p, f) if not _preferred(ctx, cand, old[f.unit][1], f) else old[f.unit]
+        pairs = [(p, f) if not preferred(ctx, cand, old[f.unit][1], f) else old[f.unit]
                  for p, f in pairs]
     cand.pairs = pairs
     s = score_fits(pairs)
     cand.delta_bic = s.bic - reference.bic
     cand.value_before = value_before
     cand.params = added_means(ctx.model, model_c, pairs)
-
-
-def _globally(ctx: _Context, cands: list[Candidate]) -> None:
-    """While the best plausible candidate leaves some unit above its noise floor, refit
-    the best candidate not yet refitted that passes the fixed bar (of an effect not yet
-    refitted, and plausible, where there is one) by the default global strategy
-    (multistart over the box, each unit not at its floor), at most ``GLOBAL``.
-
-    The search's fits are local, from the baseline's optimum, and a baseline that
-    absorbed the missing effect into its own parameters can hold the right candidate in
-    another basin: a loss factor fitted locally gained ΔBIC -78 where its global fit
-    reaches the noise floor in every session, and a mass at the base (-224, above the
-    floor) was named instead. A candidate that explains the data to the noise floor
-    leaves nothing for another to gain but parameters, so the search stops there."""
-    tried: set[int] = set()
-    effects: set[str] = set()
-    for _ in range(GLOBAL):
-        ranked = sorted(cands, key=lambda c: c.delta_bic)
-        plausible = [c for c in ranked if not _implausible(ctx, c)]
-        if plausible and at_floor(plausible[0]):
-            return
-        # an effect not yet refitted before another place of one that was (the places
-        # of an effect were explored alike, and four refits of one attached mass say
-        # nothing of a loss factor held in another basin), a plausible one first
-        todo = sorted((c for c in ranked if id(c) not in tried
-                       and c.delta_bic < SIGNIFICANT_DBIC),
-                      key=lambda c: (c.name in effects, _implausible(ctx, c), c.delta_bic))
-        if not todo:
-            return
-        cand = todo[0]
-        tried.add(id(cand))
-        effects.add(cand.name)
-        _global_refit(ctx, cand)
-
-
-def _global_refit(ctx: _Context, cand: Candidate) -> None:
-    """A candidate's units not at their noise floor refitted by the default strategy
-    (own parameters, from their current values), each kept where preferred; rescored,
-    and shared again where that could pay (:func:`_share`)."""
-    model_c = build(apply_effects(ctx.spec, [cand.effect]))
-    per = "joint" if cand.joint else ctx.per
-    current = {f.unit: f for _, f in cand.pairs}
-    starts = {u: clipped_start(model_c, {**f.values, **cand.shared}) for u, f in current.items()}
-    pairs = []
-    for i, (unit, problem) in enumerate(plan(ctx.cfg, ctx.spectra, model_c, per=per,
-                                             starts=starts, objective=SEARCH_OBJECTIVE,
-                                             weights="inverse_variance")):
-        old = current[unit]
-        if reached(old) and not cand.shared:
-            pairs.append((problem, old))
-            continue
-        rng = np.random.default_rng(np.random.SeedSequence(ctx.seed, spawn_key=(17, i)))
-        new = run_fit(problem, optimizer=DEFAULT_OPTIMIZER, options={}, seed=ctx.seed,
-                      rng=rng, unit=unit)
-        keep = cand.shared or _preferred(ctx, cand, new, old)
-        pairs.append((problem, new if keep else old))
-    s = score_fits(pairs)
-    reference = ctx.joint_ref if cand.joint else ctx.reference
-    delta = s.bic - reference.bic
-    if delta < cand.delta_bic:
-        cand.pairs, cand.shared, cand.delta_bic = pairs, {}, delta
-        cand.params = added_means(ctx.model, model_c, pairs)
-        _share(ctx, cand, SIGNIFICANT_DBIC)
-
-
-def _share(ctx: _Context, cand: Candidate, below: float) -> None:
-    """Refit a per-session candidate with its effect shared by every session
-    (:mod:`.shared`) where that could bring its ΔBIC under ``below``
-    (:func:`.shared.worth_sharing`), and keep it if its BIC is lower (and no shared value
-    sits on a bound of its range)."""
-    if cand.joint or ctx.per != "session" or len(cand.pairs) < 2:
-        return
-    added = [n for n in cand.pairs[0][0].names if n not in ctx.model.param_names]
-    ref = ctx.reference
-    n_eff = ref.n if math.isnan(ref.n_eff) else ref.n_eff
-    if not worth_sharing(cand.delta_bic, len(cand.pairs), len(added), n_eff, below):
-        return
-    model_c = build(apply_effects(ctx.spec, [cand.effect]))
-    pairs, values, edges = fit_shared(ctx.cfg, ctx.spectra, model_c,
-                                      {f.unit: f.values for _, f in cand.pairs}, added,
-                                      per=ctx.per, seed=ctx.seed, objective=SEARCH_OBJECTIVE,
-                                      weights="inverse_variance", options=SEARCH_OPTIONS)
-    delta = score_fits(pairs, len(values)).bic - ctx.reference.bic
-    if edges == 0 and delta < cand.delta_bic:
-        cand.pairs, cand.shared, cand.delta_bic, cand.params = pairs, values, delta, values
-
-
-def _implausible(ctx: _Context, cand: Candidate, fit: FitRecord | None = None) -> bool:
-    """Whether a fit of a candidate (default: every unit's current one) is not physical."""
-    fits = [fit] if fit is not None else [f for _, f in cand.pairs]
-    return implausible(cand.name, cand.at, fits, ctx.spec, ctx.base_start,
-                       ctx.band) is not None
-
-
-def _preferred(ctx: _Context, cand: Candidate, a: FitRecord, b: FitRecord) -> bool:
-    """Whether fit ``a`` of a candidate is better than ``b``: a physical one (``judge``)
-    before one that is not, then the lower chi-square. A search that lands an effect at
-    the edge of its range or a 36 kg "attached mass" must not hide the physical fit of
-    the same effect that another start found."""
-    return ((_implausible(ctx, cand, a), a.value) < (_implausible(ctx, cand, b), b.value))
 
 
 def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool,
@@ -355,16 +256,16 @@ def _best_of_variants(ctx: _Context, cand: Candidate, model_c, explore: bool,
             x = np.array([start[n] for n in problem.names])
             fit = run_fit(problem, optimizer="gradient", options={"x_start": x, **SEARCH_OPTIONS},
                           seed=ctx.seed, rng=rng, unit=unit)
-            if best is None or _preferred(ctx, cand, fit, best[1]):
+            if best is None or preferred(ctx, cand, fit, best[1]):
                 best = (problem, fit)
-        if explore and wide and _implausible(ctx, cand, best[1]):
+        if explore and wide and implausible_fit(ctx, cand, best[1]):
             # no start gave a physical fit: the default global strategy over the box
             wide = dict(plan(ctx.cfg, ctx.spectra, model_c, per=ctx.per,
                              starts={unit: starts[0]}, objective=SEARCH_OBJECTIVE,
                              weights="inverse_variance"))[unit]
             fit = run_fit(wide, optimizer=DEFAULT_OPTIMIZER, options={}, seed=ctx.seed,
                           rng=rng, unit=unit)
-            if _preferred(ctx, cand, fit, best[1]):
+            if preferred(ctx, cand, fit, best[1]):
                 best = (problem, fit)
         out.append(best)
     return out

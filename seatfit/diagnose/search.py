@@ -159,6 +159,27 @@ def refit(cfg, spectra, model, starts: dict[str, dict], *, per=None, sessions=No
     return out
 
 
+def better_reference(cfg, spectra, model, reference_pairs, fitted: list[list], *, per: str,
+                     seed: int) -> list[tuple]:
+    """The baseline's chi-square fit ``reference_pairs`` ([(problem, FitRecord)] per unit),
+    each unit also refitted from the baseline's parameters in every fit of ``fitted``
+    (lists of a candidate's [(problem, FitRecord)]), keeping its lowest chi-square.
+
+    Every candidate nests the baseline (its effect at a null value gives the baseline),
+    so a candidate fit lower by ΔBIC -59 with its delay at 0 s (fore-aft control 45: a
+    shared fit from other starts) measures a baseline that stopped short, not a missing
+    effect. A ΔBIC is only as honest as the baseline it is measured from: the lowest
+    one reachable, also from where the candidates went."""
+    best = {f.unit: (p, f) for p, f in reference_pairs}
+    for pairs in fitted:
+        starts = {f.unit: {n: f.params[n].value for n in model.param_names if n in f.params}
+                  for _, f in pairs}
+        for problem, fit in refit(cfg, spectra, model, starts, per=per, seed=seed, chi2=True):
+            if fit.value < best[fit.unit][1].value:
+                best[fit.unit] = (problem, fit)
+    return [best[f.unit] for _, f in reference_pairs]
+
+
 def study_value(cfg, spectra, model, per: str, fits: list[FitRecord]) -> float:
     """The study's own objective (summed over units) at the parameters of ``fits``."""
     units = dict(plan(cfg, spectra, model, per=per))

@@ -1,0 +1,151 @@
+"""A diagnosis's candidates refined after the first search (:mod:`.run`): each shared by
+every session where that could pay (:func:`share`), the best refitted by the global
+strategy (:func:`globally`), and the baseline they are measured from made the lowest one
+reachable from where they went (:func:`rebase`).
+
+``ctx`` is the diagnosis's context (``run._Context``): config, spectra, the baseline's
+model and its chi-square fit (``reference``), the search's seed and band.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..config import DEFAULT_OPTIMIZER
+from ..effects import apply_effects
+from ..fit.metrics import SIGNIFICANT_DBIC
+from ..fit.plan import plan
+from ..fit.record import FitRecord
+from ..fit.runner import run_fit
+from ..models.mechanism import build
+from .judge import at_floor, implausible, reached
+from .search import (Candidate, added_means, better_reference, clipped_start, score_fits,
+                     SEARCH_OBJECTIVE, SEARCH_OPTIONS)
+from .shared import fit_shared, worth_sharing
+
+GLOBAL = 4       # candidates refitted by the default global strategy, at most
+
+def globally(ctx, cands: list[Candidate]) -> None:
+    """While the best plausible candidate leaves some unit above its noise floor, refit
+    the best candidate not yet refitted that passes the fixed bar (of an effect not yet
+    refitted, and plausible, where there is one) by the default global strategy
+    (multistart over the box, each unit not at its floor), at most ``GLOBAL``.
+
+    The search's fits are local, from the baseline's optimum, and a baseline that
+    absorbed the missing effect into its own parameters can hold the right candidate in
+    another basin: a loss factor fitted locally gained ΔBIC -78 where its global fit
+    reaches the noise floor in every session, and a mass at the base (-224, above the
+    floor) was named instead. A candidate that explains the data to the noise floor
+    leaves nothing for another to gain but parameters, so the search stops there."""
+    tried: set[int] = set()
+    effects: set[str] = set()
+    for _ in range(GLOBAL):
+        ranked = sorted(cands, key=lambda c: c.delta_bic)
+        plausible = [c for c in ranked if not implausible_fit(ctx, c)]
+        if plausible and at_floor(plausible[0]):
+            return
+        # an effect not yet refitted before another place of one that was (the places
+        # of an effect were explored alike, and four refits of one attached mass say
+        # nothing of a loss factor held in another basin), a plausible one first
+        todo = sorted((c for c in ranked if id(c) not in tried
+                       and c.delta_bic < SIGNIFICANT_DBIC),
+                      key=lambda c: (c.name in effects, implausible_fit(ctx, c), c.delta_bic))
+        if not todo:
+            return
+        cand = todo[0]
+        tried.add(id(cand))
+        effects.add(cand.name)
+        global_refit(ctx, cand)
+
+
+def global_refit(ctx, cand: Candidate) -> None:
+    """A candidate's units not at their noise floor refitted by the default strategy
+    (own parameters, from their current values), each kept where preferred; rescored,
+    and shared again where that could pay (:func:`share`)."""
+    model_c = build(apply_effects(ctx.spec, [cand.effect]))
+    per = "joint" if cand.joint else ctx.per
+    current = {f.unit: f for _, f in cand.pairs}
+    starts = {u: clipped_start(model_c, {**f.values, **cand.shared}) for u, f in current.items()}
+    pairs = []
+    for i, (unit, problem) in enumerate(plan(ctx.cfg, ctx.spectra, model_c, per=per,
+                                             starts=starts, objective=SEARCH_OBJECTIVE,
+                                             weights="inverse_variance")):
+        old = current[unit]
+        if reached(old) and not cand.shared:
+            pairs.append((problem, old))
+            continue
+        rng = np.random.default_rng(np.random.SeedSequence(ctx.seed, spawn_key=(17, i)))
+        new = run_fit(problem, optimizer=DEFAULT_OPTIMIZER, options={}, seed=ctx.seed,
+                      rng=rng, unit=unit)
+        keep = cand.shared or preferred(ctx, cand, new, old)
+        pairs.append((problem, new if keep else old))
+    s = score_fits(pairs)
+    reference = ctx.joint_ref if cand.joint else ctx.reference
+    delta = s.bic - reference.bic
+    if delta < cand.delta_bic:
+        cand.pairs, cand.shared, cand.delta_bic = pairs, {}, delta
+        cand.params = added_means(ctx.model, model_c, pairs)
+        share(ctx, cand, SIGNIFICANT_DBIC)
+
+
+def rebase(ctx, cands: list[Candidate]) -> None:
+    """The baseline's chi-square fit made the lowest one reachable from the base values of
+    every candidate under the bar (:func:`.search.better_reference`), every ΔBIC moved
+    by what that gained."""
+    for joint in (False, True):
+        group = [c.pairs for c in cands if c.joint == joint and c.delta_bic < SIGNIFICANT_DBIC]
+        old_pairs = ctx.joint_pairs if joint else ctx.reference_pairs
+        if not group or old_pairs is None:
+            continue
+        pairs = better_reference(ctx.cfg, ctx.spectra, ctx.model, old_pairs, group,
+                                 per="joint" if joint else ctx.per, seed=ctx.seed)
+        new, old = score_fits(pairs), ctx.joint_ref if joint else ctx.reference
+        if not new.bic < old.bic:
+            continue
+        for c in cands:
+            c.delta_bic -= (new.bic - old.bic) if c.joint == joint else 0.0
+        if joint:
+            ctx.joint_ref, ctx.joint_pairs = new, pairs
+        else:
+            ctx.reference, ctx.reference_pairs = new, pairs
+            ctx.reference_fits = {f.unit: f for _, f in pairs}
+
+
+def share(ctx, cand: Candidate, below: float) -> None:
+    """Refit a per-session candidate with its effect shared by every session
+    (:mod:`.shared`) where that could bring its ΔBIC under ``below``
+    (:func:`.shared.worth_sharing`), and keep it if its BIC is lower (and no shared value
+    sits on a bound of its range)."""
+    if cand.joint or ctx.per != "session" or len(cand.pairs) < 2:
+        return
+    added = [n for n in cand.pairs[0][0].names if n not in ctx.model.param_names]
+    ref = ctx.reference
+    n_eff = ref.n if math.isnan(ref.n_eff) else ref.n_eff
+    if not worth_sharing(cand.delta_bic, len(cand.pairs), len(added), n_eff, below):
+        return
+    model_c = build(apply_effects(ctx.spec, [cand.effect]))
+    pairs, values, edges = fit_shared(ctx.cfg, ctx.spectra, model_c,
+                                      {f.unit: f.values for _, f in cand.pairs}, added,
+                                      per=ctx.per, seed=ctx.seed, objective=SEARCH_OBJECTIVE,
+                                      weights="inverse_variance", options=SEARCH_OPTIONS)
+    delta = score_fits(pairs, len(values)).bic - ctx.reference.bic
+    if edges == 0 and delta < cand.delta_bic:
+        cand.pairs, cand.shared, cand.delta_bic, cand.params = pairs, values, delta, values
+
+
+def implausible_fit(ctx, cand: Candidate, fit: FitRecord | None = None) -> bool:
+    """Whether a fit of a candidate (default: every unit's current one) is not physical."""
+    fits = [fit] if fit is not None else [f for _, f in cand.pairs]
+    return implausible(cand.name, cand.at, fits, ctx.spec, ctx.base_start,
+                       ctx.band) is not None
+
+
+def preferred(ctx, cand: Candidate, a: FitRecord, b: FitRecord) -> bool:
+    """Whether fit ``a`` of a candidate is better than ``b``: a physical one (``judge``)
+    before one that is not, then the lower chi-square. A search that lands an effect at
+    the edge of its range or a 36 kg "attached mass" must not hide the physical fit of
+    the same effect that another start found."""
+    return ((implausible_fit(ctx, cand, a), a.value) < (implausible_fit(ctx, cand, b), b.value))
+
