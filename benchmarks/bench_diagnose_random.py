@@ -108,7 +108,8 @@ def write_study(study: DiagnoseStudy, folder: Path) -> Path:
         "sessions": sessions,
         "channels": {c: {"log": log, "column": col, "units": u}
                      for c, (col, u) in columns.items()},
-        "estimate": {"window": "hann", "segment_s": 8.0, "overlap": 0.5, "estimator": "H1",
+        "estimate": {"window": "hann", "segment_s": float(study.segment_s), "overlap": 0.5,
+                     "estimator": "H1",
                      "detrend": "constant", "band_hz": [0.25, float(study.f_hi)],
                      "quantities": quantities},
         "model": {"name": study.model,
@@ -174,7 +175,7 @@ def run_one(study: DiagnoseStudy) -> dict:
             "hidden_kind": hidden_kind,
             "found_kind": "none" if top is None else top["effect"],
             "right": right, "ambiguous_right": among, "link_right": link_right, "change": study.change,
-            "noise": study.noise, "f_hi": study.f_hi,
+            "noise": study.noise, "f_hi": study.f_hi, "segment_s": study.segment_s,
             "key_error": key_error(study, top) if right and study.effect else None,
             "delta_bic": None if top is None else top["delta_bic"],
             "candidates": len(out["suggestions"]), "baseline_at_floor": f"{floor}/{len(fits)}",
@@ -315,6 +316,9 @@ def main(argv=None) -> None:
                         help="index of the first study (a family split over several runs)")
     parser.add_argument("--out", type=Path,
                         help="write every study's row as JSON (after each study)")
+    parser.add_argument("--sharp", action="store_true",
+                        help="the model's own responses on 8 s lines (the estimates without "
+                             "the window's blurring, as drawn before: diagnose_problems.draw)")
     parser.add_argument("--summarize", type=Path, nargs="+", metavar="JSON",
                         help="print the summary of rows written by --out (several runs "
                              "of one family together) and exit")
@@ -331,7 +335,7 @@ def main(argv=None) -> None:
         return main_impact(args)
     rows = []
     for i in range(args.first, args.first + args.studies):
-        study = draw(args.seed, i, args.family)
+        study = draw(args.seed, i, args.family, welch=not args.sharp)
         row = run_one(study)
         rows.append(row)
         key = "" if row["key_error"] is None else f"  key off {100 * row['key_error']:.1f} %"

@@ -20,8 +20,9 @@ vertical7   vertical-7dof        the transmissibilities of vertical-7dof.yaml: `
   seat frame: ``m_f``, fore-aft ``m1``) are fixed at their truth in the config, as when
   the seat was weighed (vertical-7dof has none; its segment masses, inertias and
   geometry are fixed in the catalog, Table 2);
-* band 0.25 Hz .. f_hi, f_hi uniform in 10..30 Hz (df = 0.125 Hz); three sessions at
-  0.3, 0.98 and 1.92 m/s² rms (flat input spectrum over the band);
+* band 0.25 Hz .. f_hi, f_hi uniform in 10..30 Hz (sizes judged visible on 0.125 Hz
+  lines); three sessions at 0.3, 0.98 and 1.92 m/s² rms (flat input spectrum over the
+  band);
 * hidden effect: none, or one drawn uniformly from the family's kinds (``Family.kinds``),
   its place uniformly from where it applies (:func:`places`), its size drawn from the
   ranges below and drawn again until the largest relative change of any fitted quantity
@@ -58,10 +59,14 @@ vertical7   vertical-7dof        the transmissibilities of vertical-7dof.yaml: `
                           solution, a collapsing spring, is drawn again)
   ======================  ============================================================
 
-* data: the model FRF of each quantity plus complex circular Gaussian noise of relative
-  sd ``noise[quantity]`` (each uniform in 0.5..2 %), with that random error stored, as
-  the recovery benchmark makes them (not time histories: the estimator's own bias is
-  #19's calibration question).
+* data: what a Welch H1 estimate of each quantity expects (Hann segments of a length
+  log-uniform in 4..16 s, from a seed stream of its own: lines 1/segment apart, the
+  response averaged over the window's spectral window, :func:`_estimated`) plus complex
+  circular Gaussian noise of relative sd ``noise[quantity]`` (each uniform in 0.5..2 %),
+  with that random error and the averages of a 64 s record stored. A lab's estimate is
+  blurred so: at a lightly damped peak on 4 s segments by 5-17 random errors.
+  ``draw(..., welch=False)`` gives the studies as first drawn: the model's own responses
+  on 8 s lines, the same truths, effects and sizes.
 
 The hidden effect's "name at place" (:attr:`DiagnoseStudy.hidden`) is what a correct top
 suggestion names, in diagnose's own terms (its ``effect`` and ``at``): a delay on a channel
@@ -80,14 +85,18 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy import optimize
 
-from recovery_problems import DF_HZ, F_HI_HZ, F_LO_HZ, NOISE, MAX_DRAWS, body_mass_kg, \
-    draw_truth, noisy_frf, physical, problem_seed, truth_range
+from recovery_problems import DF_HZ, F_HI_HZ, F_LO_HZ, MAX_DRAWS, N_AVG, NOISE, \
+    body_mass_kg, draw_truth, noisy_frf, physical, problem_seed, truth_range
 from seatfit.effects import apply_effects
 from seatfit.fit.problem import parameter_set
 from seatfit.models.mechanism import build
 from seatfit.models.spec import load_model
+from seatfit.spectral.resolution import blurred
 
 MAGNITUDES = (0.3, 0.98, 1.92)
+SEGMENT_S = (4.0, 16.0)     # Welch segment length, log-uniform: lines 0.06-0.25 Hz apart
+WINDOW = "hann"
+RECORD_S = 64.0             # each session's record (15 averages of 8 s segments)
 VISIBLE = (0.05, 0.30)
 SIZE_DRAWS = 100            # sizes tried before the effect's kind and place are drawn again
 KINDS = ("none", "attached_mass", "link", "rigid_mass", "delay", "hysteretic_damping",
@@ -213,6 +222,7 @@ class DiagnoseStudy:
     family: str = "lateral"
     at: str | None = None                  # where diagnose names the effect (named_at)
     clean: dict = field(default_factory=dict, repr=False)   # {session: {quantity: H}}, noiseless
+    segment_s: float = 8.0                 # the Welch segment: lines 1 / segment_s apart
 
     @property
     def hidden(self) -> str:
@@ -278,12 +288,12 @@ def _quantities(model, values: dict, freq, family: Family) -> dict[str, np.ndarr
     return out
 
 
-def _responses(kind, place, size, spec, full, freq, family
-               ) -> tuple[list[dict] | None, dict | None]:
-    """Each session's quantities {name: H} with the effect, and the effect's config entry."""
+def _sessions(kind, place, size, spec, full, freq) -> tuple[list[tuple] | None, dict | None]:
+    """Each session's (model, parameter values) with the effect, and the effect's config
+    entry (softening: each session's k_eq at its level, solved on ``freq``)."""
     psds = _psds(freq)
     if kind == "none":
-        return [_quantities(build(spec), full, freq, family)] * len(MAGNITUDES), None
+        return [(build(spec), full)] * len(MAGNITUDES), None
     at = place["at"]
     if kind == "softening":
         soft = build(apply_effects(spec, [{"effect": "softening", "at": at}]))
@@ -297,7 +307,7 @@ def _responses(kind, place, size, spec, full, freq, family
             k = _equivalent_k(soft, full, at, kn, freq, psd)
             if k is None:
                 return None, None
-            out.append(_quantities(soft, {**full, k_name: k}, freq, family))
+            out.append((soft, {**full, k_name: k}))
         return out, {"effect": "softening", "at": at, "kn": kn}
     entry = {"effect": kind, **place, **size}
     model = build(apply_effects(spec, [entry]))
@@ -305,11 +315,27 @@ def _responses(kind, place, size, spec, full, freq, family
     for name in model.param_names:
         if name not in values:
             values[name] = model.spec.parameters[name].value
-    return [_quantities(model, values, freq, family)] * len(MAGNITUDES), entry
+    return [(model, values)] * len(MAGNITUDES), entry
 
 
-def draw(seed: int, index: int, family: str = "lateral") -> DiagnoseStudy:
-    """Study ``index`` of a family (module docstring)."""
+def _estimated(model, values: dict, freq, family: Family) -> dict[str, np.ndarray]:
+    """What a Welch H1 estimate with ``WINDOW`` segments of line spacing ``freq``'s
+    expects of each quantity: the response averaged over the window's spectral window
+    (:func:`seatfit.spectral.resolution.blurred`, Bendat & Piersol 8.5.1; checked
+    against scipy's Welch estimate of a time history in tests/test_diagnose_judged.py)."""
+    return {q.name: blurred(lambda f, q=q: _quantities(model, values, f, family)[q.name],
+                            freq, WINDOW)[0] for q in family.quantities}
+
+
+def _n_avg(segment_s: float) -> int:
+    """Welch averages of a RECORD_S record in segments of ``segment_s``, 50 % overlap."""
+    return int((RECORD_S - segment_s) // (segment_s / 2)) + 1
+
+
+def draw(seed: int, index: int, family: str = "lateral", welch: bool = True) -> DiagnoseStudy:
+    """Study ``index`` of a family (module docstring); ``welch=False``: the model's own
+    responses on 8 s lines, as the benchmark drew them before its estimates carried the
+    window's blurring."""
     fam = FAMILIES[family]
     name = fam.model
     spec = load_model(name)
@@ -336,9 +362,10 @@ def draw(seed: int, index: int, family: str = "lateral") -> DiagnoseStudy:
         for _ in range(SIZE_DRAWS):
             size = {} if kind == "none" else _size(kind, rng, body, f_hi,
                                                     spec.planar and place["at"] != "base")
-            H, entry = _responses(kind, place, size, spec, full, freq, fam)
-            if H is None:
+            sessions, entry = _sessions(kind, place, size, spec, full, freq)
+            if sessions is None:
                 continue
+            H = [_quantities(m, v, freq, fam) for m, v in sessions]
             change = max(float(np.max(np.abs(H[-1][q] - base[q]) / np.abs(base[q])))
                          for q in base)
             if kind == "none" or (VISIBLE[0] <= change <= VISIBLE[1]
@@ -349,12 +376,23 @@ def draw(seed: int, index: int, family: str = "lateral") -> DiagnoseStudy:
         else:
             continue            # no size of this kind and place is visible here: redraw
         break
+    # the Welch segment from a stream of its own: the truth, the effect and its size are
+    # those drawn without it (welch=False: 8 s lines, the model's own responses)
+    segment_s = 8.0
+    if welch:
+        segment_s = _log_uniform(np.random.default_rng(problem_seed(
+            seed, f"diagnose-segment-{name}", index)), *SEGMENT_S)
+        df = 1.0 / segment_s
+        freq = np.arange(math.ceil(F_LO_HZ / df - 1e-9), int(f_hi / df) + 1) * df
+        H = [_quantities(m, v, freq, fam) for m, v in sessions]
+    measured = [_estimated(m, v, freq, fam) for m, v in sessions] if welch else H
     psds = _psds(freq)
     units = {q.name: model.output_units(q.model_output) for q in fam.quantities}
-    spectra = {f"e{i + 1}": {q: replace(noisy_frf(h, freq, noise[q], units[q], rng),
+    n_avg = _n_avg(segment_s) if welch else N_AVG
+    spectra = {f"e{i + 1}": {q: replace(noisy_frf(h, freq, noise[q], units[q], rng, n_avg),
                                         input_psd=psd) for q, h in hs.items()}
-               for i, (hs, psd) in enumerate(zip(H, psds))}
+               for i, (hs, psd) in enumerate(zip(measured, psds))}
     key = None if entry is None else entry["kn" if kind == "softening" else KEY[kind]]
     return DiagnoseStudy(name, index, full, f_hi, noise, entry, key, change, spectra, redraws,
                          family, None if entry is None else named_at(entry, fam),
-                         dict(zip(spectra, H)))
+                         dict(zip(spectra, H)), segment_s)

@@ -100,14 +100,15 @@ def physical(model, full: dict, freq: np.ndarray, outputs: list[str]) -> bool:
 
 
 def noisy_frf(H: np.ndarray, freq: np.ndarray, noise: float, units: str,
-              rng: np.random.Generator) -> FRF:
+              rng: np.random.Generator, n_avg: int = N_AVG) -> FRF:
     """``H`` plus complex circular Gaussian noise, sd ``noise |H|`` in the real and in the
     imaginary part: |H| and the phase then have the relative sd ``noise`` that the FRF's
-    random_error states (Bendat & Piersol's normalised random error)."""
+    random_error states (Bendat & Piersol's normalised random error), from ``n_avg``
+    Welch averages."""
     z = rng.standard_normal(H.size) + 1j * rng.standard_normal(H.size)
-    coherence = 1.0 / (1.0 + 2.0 * N_AVG * noise ** 2)       # random_error(coherence) = noise
+    coherence = 1.0 / (1.0 + 2.0 * n_avg * noise ** 2)       # random_error(coherence) = noise
     return FRF(freq, H + noise * np.abs(H) * z, units, np.full(H.size, coherence),
-               np.full(H.size, noise), N_AVG)
+               np.full(H.size, noise), n_avg)
 
 
 def truth_range(lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

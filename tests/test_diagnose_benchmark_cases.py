@@ -11,6 +11,9 @@ effect (benchmarks/diagnose_problems.py), which diagnose never sees:
   range (2.7e5: "a 1 mm stretch halves the catalog stiffness"): it sat on that bound,
   implausible, and nothing was named.
 
+The studies are drawn as the benchmark drew them then (``welch=False``: the model's own
+responses on 8 s lines, before its estimates carried the window's blurring).
+
 A file of its own: the suite's workers take a file each.
 """
 
@@ -27,7 +30,7 @@ from seatfit import pipeline                                   # noqa: E402
 
 
 def _diagnose(index, tmp_path):
-    study = draw(0, index, "foreaft")
+    study = draw(0, index, "foreaft", welch=False)
     path = write_study(study, tmp_path)
     fits = pipeline.fit(path)
     return study, fits, pipeline.diagnose(path)

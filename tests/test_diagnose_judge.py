@@ -134,9 +134,10 @@ def test_bootstrap_replicates_carry_the_error_budget_and_the_line_correlation():
 
 def test_the_window_bias_of_a_baseline_with_a_channel_delay_is_that_of_its_model():
     """A 10 ms force-channel delay is a smooth factor on the response: the window's
-    bias stays that of the undelayed model (it is not the delay's own phase change)."""
+    bias is that of the undelayed model times the delay's factor exp(-j w tau) (not the
+    delay's own phase change)."""
     from seatfit.effects import apply_effects
-    from seatfit.fit.budget import resolution_bias
+    from seatfit.fit.budget import resolution_error
     from seatfit.fit.problem import Channels, FitProblem, Measured, parameter_set
     from seatfit.models.mechanism import build
 
@@ -144,15 +145,16 @@ def test_the_window_bias_of_a_baseline_with_a_channel_delay_is_that_of_its_model
     frf = FRF(f, np.full(f.size, 50.0 + 0j), "kg", np.ones(f.size), np.full(f.size, 0.01), 40)
     ch = Channels("apparent_mass", "seat_acc", "seat_force", 30.0)
 
-    def bias(effects):
+    def problem(effects):
         model = build(apply_effects(SPEC, effects))
-        problem = FitProblem(model, parameter_set(model),
-                             [Measured("s", "am", "apparent_mass", frf, ch)], "qe_complex")
-        return resolution_bias(problem, problem.x0, "hann")[0]
-    plain = bias([])
-    delayed = bias([{"effect": "delay", "at": "seat_force", "tau_s": 0.01}])
-    np.testing.assert_allclose(delayed, plain, rtol=1e-12)
-    assert plain.max() > 0 and plain.max() < 0.05 * 50     # a blur, not the delay's change
+        return FitProblem(model, parameter_set(model),
+                          [Measured("s", "am", "apparent_mass", frf, ch)], "qe_complex")
+    plain, delayed = problem([]), problem([{"effect": "delay", "at": "seat_force",
+                                            "tau_s": 0.01}])
+    error = resolution_error(plain, plain.x0, "hann")[0]
+    np.testing.assert_allclose(resolution_error(delayed, delayed.x0, "hann")[0],
+                               error * np.exp(-2j * np.pi * f * 0.01), rtol=1e-9, atol=1e-12)
+    assert np.abs(error).max() > 0 and np.abs(error).max() < 0.05 * 50  # a blur, not the delay
 
 
 def test_a_candidate_the_data_strongly_disfavour_against_a_credible_rival_is_not_named():

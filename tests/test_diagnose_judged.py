@@ -82,11 +82,13 @@ def test_a_sharp_lightly_damped_control_estimated_by_welch_gives_no_suggestion(s
     assert not [s for s in out["suggestions"] if s["significant"]], out["suggestions"][:3]
 
 
-def test_the_window_bias_accounts_for_what_the_truth_misses_of_a_welch_estimate():
+def test_the_window_bias_taken_out_leaves_the_truth_at_the_random_error_of_a_welch_estimate():
     """The chi-square of the true model against a Welch estimate at coherence 0.999 is far
-    above its expectation; against the error budget widened by the window's predicted
-    bias (``spectral.resolution``) it is at its expectation (2 per line: real and
-    imaginary parts), within 3 of its standard deviations (lines correlated: N_eff)."""
+    above its expectation; against the estimate with the window's predicted blurring of
+    the truth taken out (``spectral.resolution``, complex) it is at its expectation (2 per
+    line: real and imaginary parts), within 3 of its standard deviations (lines
+    correlated: N_eff). The blurring's modulus alone, added to the variance, also gives a
+    chi-square no higher than expected (the earlier, weaker budget)."""
     from seatfit.spectral.resolution import dense_grid, expected_estimate
     spec = load_model("lateral-3dof-B")
     params = {n: p.value for n, p in spec.parameters.items()} | {"c1": 300.0}
@@ -99,14 +101,17 @@ def test_the_window_bias_accounts_for_what_the_truth_misses_of_a_welch_estimate(
                        detrend="constant", estimator="H1", units="kg").band(*BAND_HZ)
     truth = H_of(frf.freq_hz)
     dense, _ = dense_grid(frf.freq_hz, "hann")
-    bias = np.abs(expected_estimate(H_of(np.maximum(np.abs(dense), 1e-6)), frf.freq_hz.size, "hann") - truth)
+    blur = expected_estimate(H_of(np.maximum(np.abs(dense), 1e-6)), frf.freq_hz.size,
+                             "hann") - truth
     sigma = frf.random_error * np.abs(frf.H)
     n, n_eff = 2 * frf.freq_hz.size, 2 * frf.freq_hz.size * frf.independent_fraction
     spread = np.sqrt(2 * n_eff) * n / n_eff
     raw = np.sum(np.abs(frf.H - truth) ** 2 / sigma ** 2)
-    budgeted = np.sum(np.abs(frf.H - truth) ** 2 / (sigma ** 2 + bias ** 2))
+    judged = np.sum(np.abs(frf.H - blur - truth) ** 2 / sigma ** 2)
+    widened = np.sum(np.abs(frf.H - truth) ** 2 / (sigma ** 2 + np.abs(blur) ** 2))
     assert raw > n + 4 * spread
-    assert abs(budgeted - n) < 3 * spread
+    assert abs(judged - n) < 3 * spread
+    assert widened < n + 3 * spread
 
 
 def test_a_transmissibility_delay_is_significant_under_a_modulus_objective(study):

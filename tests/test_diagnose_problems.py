@@ -23,6 +23,7 @@ from diagnose_problems import (FAMILIES, VISIBLE, draw, link_agrees,   # noqa: E
                                places)
 from seatfit.config import load_config                                # noqa: E402
 from seatfit.effects import apply_effects                             # noqa: E402
+from seatfit.fit.budget import resolution_error                       # noqa: E402
 from seatfit.fit.plan import plan                                     # noqa: E402
 from seatfit.models.mechanism import build                            # noqa: E402
 from seatfit.models.spec import load_model                            # noqa: E402
@@ -70,31 +71,44 @@ def test_each_kind_is_drawn_visible_but_modest_with_a_label_diagnose_can_name(st
 
 def test_the_written_config_models_the_data_and_the_stated_change(studies, tmp_path):
     """Through the fit problem of the written config (its channels resolve the delay,
-    its sessions' input spectra linearise the softening): the data's residuals about the
-    model with the effect at the truth have mean |r|^2 = 2 (real and imaginary parts of
-    unit variance; 900-2900 lines: sd <= 0.07), and the effect moves the top session's
-    quantities from the base model by the study's change."""
+    its sessions' input spectra linearise the softening, its segment gives the lines):
+    the data's residuals about the model with the effect at the truth, once the Welch
+    window's expected blurring of that model is taken out
+    (``fit.budget.resolution_error``; the blurring itself is checked against scipy's
+    Welch estimate in test_diagnose_judged.py), have mean |r|^2 = 2 (real and imaginary
+    parts of unit variance; 900-2900 lines: sd <= 0.07), and the blurring exceeds half a
+    random error somewhere. Drawn as first drawn (``welch=False``: the model's own
+    responses), the same residuals have mean 2 as they are, and the effect moves the top
+    session's quantities from the base model by the study's change."""
     base_model = build(FAMILY.model)
-    for kind, s in studies.items():
-        folder = tmp_path / kind
-        folder.mkdir()
-        cfg = load_config(write_study(s, folder))
-        spectra = read_spectra(cfg.output)
-        spec = load_model(FAMILY.model)
-        model = build(apply_effects(spec, [s.effect] if s.effect else []))
-        starts = {"*": dict(s.truth)}
-        r2, changes = [], []
-        for (unit, p), (_, b) in zip(plan(cfg, spectra, model, starts=starts),
-                                     plan(cfg, spectra, base_model, starts=starts)):
-            hs = p.responses(p.x0[None, :])
-            hb = b.responses(b.x0[None, :])
-            for m, h, h0 in zip(p.measured, hs, hb):
-                z = (m.frf.H - h[0]) / (s.noise[m.quantity] * np.abs(h[0]))
-                r2.append(np.abs(z) ** 2)
-                if unit == "e3":
-                    changes.append(np.max(np.abs(h[0] - h0[0]) / np.abs(h0[0])))
-        assert 1.7 < np.mean(np.concatenate(r2)) < 2.3, kind
-        assert max(changes) == pytest.approx(s.change, rel=1e-3, abs=1e-9), kind
+    spec = load_model(FAMILY.model)
+    for kind, welch in studies.items():
+        for s in (welch, draw(0, welch.index, "vertical7", welch=False)):
+            folder = tmp_path / f"{kind}-{s.segment_s}"
+            folder.mkdir()
+            cfg = load_config(write_study(s, folder))
+            spectra = read_spectra(cfg.output)
+            model = build(apply_effects(spec, [s.effect] if s.effect else []))
+            starts = {"*": dict(s.truth)}
+            r2, raw, blur, changes = [], [], [], []
+            for (unit, p), (_, b) in zip(plan(cfg, spectra, model, starts=starts),
+                                         plan(cfg, spectra, base_model, starts=starts)):
+                hs = p.responses(p.x0[None, :])
+                hb = b.responses(b.x0[None, :])
+                errors = resolution_error(p, p.x0, "hann")
+                for m, h, h0, error in zip(p.measured, hs, hb, errors):
+                    sd = s.noise[m.quantity] * np.abs(h[0])
+                    r2.append(np.abs((m.frf.H - error - h[0]) / sd) ** 2)
+                    raw.append(np.abs((m.frf.H - h[0]) / sd) ** 2)
+                    blur.append(np.abs(error) / sd)
+                    if unit == "e3":
+                        changes.append(np.max(np.abs(h[0] - h0[0]) / np.abs(h0[0])))
+            if s is welch:
+                assert 1.7 < np.mean(np.concatenate(r2)) < 2.3, kind
+                assert s.segment_s != 8.0 and np.max(np.concatenate(blur)) > 0.5, kind
+            else:
+                assert 1.7 < np.mean(np.concatenate(raw)) < 2.3, kind
+                assert max(changes) == pytest.approx(s.change, rel=1e-3, abs=1e-9), kind
 
 
 def test_an_excluded_place_is_the_same_model_or_no_change():

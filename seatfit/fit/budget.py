@@ -13,6 +13,13 @@ computed once from the baseline fit, the same for the baseline and every candida
 the random error ``e`` of the estimate (Bendat & Piersol) and the bias the estimator
 would add to the baseline model. As a normalised error (the FRF's ``random_error``
 field) it is ``sqrt(e² + (b / |H_meas|)²)``.
+
+The widening is conservative: at a peak blurred by 5 random errors (a lateral apparent
+mass on 4 s segments) it also dilutes a real effect's evidence there (a hidden
+softening's ΔBIC -82 became -33 and its effect size 2.7 sigma 0.9). Taking the
+baseline's complex blurring out of the estimate instead keeps that evidence; on
+estimates blurred as a lab's are, neither passes every diagnose test yet (issue #19's
+eighth-session note; the branch welch-correction).
 """
 
 from __future__ import annotations
@@ -22,30 +29,35 @@ from dataclasses import replace
 import numpy as np
 
 from ..spectral.frf import FRF
-from ..spectral.resolution import at_lines, dense_grid, expected_estimate
+from ..spectral.resolution import blurred
 
 
-def resolution_bias(problem, x: np.ndarray, window: str) -> list[np.ndarray]:
-    """|E[H1] - H| of the model at ``x`` on each target's lines (absolute, the FRF's
-    units), for Welch estimates made with ``window``.
+def resolution_error(problem, x: np.ndarray, window: str) -> list[np.ndarray]:
+    """``E[H1] - H`` of the model at ``x`` on each target's lines (complex, the FRF's
+    units), for Welch estimates made with ``window``: the bias the estimator adds.
 
     The model is evaluated over the spectral window around every line (at |f|, 0 Hz just
     above, complex conjugate for negative frequencies, as a real system's response is),
-    its softening springs linearised at the target's session level as in the fit. The
-    blurred and the sharp response both come from that one evaluation of the model
-    output (a channel delay, a smooth factor on it, is left out of both).
+    its softening springs linearised at the target's session level as in the fit. A
+    channel skew is a smooth factor over the window: the quantity's bias is the model
+    output's times that factor (``Channels.skewed``), the plate mass untouched.
     """
     P = problem.model_params(np.atleast_2d(np.asarray(x, dtype=float)))
     out = []
     for i, m in enumerate(problem.measured):
-        freq, df = dense_grid(m.frf.freq_hz, window)
-        evaluate = problem.model.evaluator(np.maximum(np.abs(freq), 1e-6 * df), [m.output],
-                                           singular="nan")
-        H = problem.session_frf(evaluate, P, i)[m.output][0]
-        H = np.where(freq < 0, np.conj(H), H)
+        def H_of(f, i=i, m=m):
+            evaluate = problem.model.evaluator(f, [m.output], singular="nan")
+            return problem.session_frf(evaluate, P, i)[m.output][0]
+        n = m.frf.freq_hz.size
         with np.errstate(invalid="ignore"):
-            n = m.frf.freq_hz.size
-            out.append(np.abs(expected_estimate(H, n, window) - at_lines(H, n, window)))
+            expected, sharp = blurred(H_of, m.frf.freq_hz, window)
+            blur = expected - sharp
+        if i in problem.skews:
+            col_in, col_out = problem.skews[i]
+            taus = [0.0 if c is None else P[0, c] for c in (col_in, col_out)]
+            blur = (m.channels.skewed(blur[None, :], m.frf.freq_hz, *taus)
+                    - m.channels.skewed(np.zeros((1, n)), m.frf.freq_hz, *taus))[0]
+        out.append(blur)
     return out
 
 
@@ -56,7 +68,8 @@ def with_bias(spectra: dict, problems_and_x, window: str) -> dict:
     out = {s: dict(by_q) for s, by_q in spectra.items()}
     done = set()                    # a target fitted in two units is widened once
     for problem, x in problems_and_x:
-        for m, bias in zip(problem.measured, resolution_bias(problem, x, window)):
+        for m, error in zip(problem.measured, resolution_error(problem, x, window)):
+            bias = np.abs(error)
             frf: FRF | None = out.get(m.session, {}).get(m.quantity)   # None: a mean unit
             if frf is None or frf.random_error is None or (m.session, m.quantity) in done:
                 continue

@@ -233,7 +233,7 @@ class FitProblem:
         # the model is evaluated once on the union of the targets' grids
         self._groups = _evaluation_groups(self.measured, bool(self.softening))
         self._columns = [model.param_names.index(n) for n in parameters]
-        self._skews = _skews(model, self.measured)
+        self.skews = _skews(model, self.measured)   # {target: channel delay columns}
         self.n_eval = 0
 
     @functools.cached_property
@@ -298,7 +298,7 @@ class FitProblem:
             for i, take in members:
                 H = frf[self.measured[i].output]
                 out[i] = H if take is None else H[:, take]
-        for i, (col_in, col_out) in self._skews.items():
+        for i, (col_in, col_out) in self.skews.items():
             m = self.measured[i]
             out[i] = m.channels.skewed(out[i], m.frf.freq_hz,
                                        0.0 if col_in is None else P[:, col_in],

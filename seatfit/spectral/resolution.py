@@ -28,7 +28,7 @@ import functools
 import numpy as np
 from scipy import signal
 
-__all__ = ["spectral_window", "dense_grid", "expected_estimate", "at_lines"]
+__all__ = ["spectral_window", "dense_grid", "expected_estimate", "at_lines", "blurred"]
 
 SPAN_LINES = 4.0           # offsets over ±4 lines: Hann's main lobe (±2) and side lobes
 STEP_LINES = 0.125         # sampled every 1/8 line
@@ -73,3 +73,15 @@ def at_lines(H_dense: np.ndarray, n_freq: int, window: str) -> np.ndarray:
     delta, _ = spectral_window(window)
     H = np.asarray(H_dense).reshape(*np.shape(H_dense)[:-1], n_freq, delta.size)
     return H[..., int(np.argmin(np.abs(delta)))]
+
+
+def blurred(H_of, freq_hz: np.ndarray, window: str) -> tuple[np.ndarray, np.ndarray]:
+    """(E[H1], H) at the lines ``freq_hz`` of a real system's response ``H_of(f)``
+    (vectorised over f > 0; leading axes kept), from one evaluation on
+    :func:`dense_grid`: at |f| (0 Hz just above it), complex conjugate below 0 Hz."""
+    freq = np.asarray(freq_hz, dtype=float)
+    dense, df = dense_grid(freq, window)
+    H = np.asarray(H_of(np.maximum(np.abs(dense), 1e-6 * df)))
+    H = np.where(dense < 0, np.conj(H), H)
+    return expected_estimate(H, freq.size, window), at_lines(H, freq.size, window)
+
