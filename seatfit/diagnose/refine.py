@@ -27,6 +27,7 @@ from .shared import fit_shared, worth_sharing
 
 GLOBAL = 4       # candidates refitted by the default global strategy, at most
 
+
 def globally(ctx, cands: list[Candidate]) -> None:
     """While the best plausible candidate leaves some unit above its noise floor, refit
     the best candidate not yet refitted that passes the fixed bar (of an effect not yet
@@ -148,4 +149,3 @@ def preferred(ctx, cand: Candidate, a: FitRecord, b: FitRecord) -> bool:
     the edge of its range or a 36 kg "attached mass" must not hide the physical fit of
     the same effect that another start found."""
     return ((implausible_fit(ctx, cand, a), a.value) < (implausible_fit(ctx, cand, b), b.value))
-

@@ -7,7 +7,9 @@ Candidates are searched and scored by chi-square: complex residuals in units of 
 error budget (``fit.budget``: the random error and the window's bias of the baseline
 model), also for a study whose objective compares moduli (``search.SEARCH_OBJECTIVE``).
 The baseline is first refitted that way (warm start), so baseline and candidates are
-compared on the same footing. A per-session candidate may also be fitted with its
+compared on the same footing, and after the search again from every candidate's own
+base values (:func:`.refine.rebase`: a ΔBIC is measured from the lowest baseline
+reachable, not from one that stopped short). A per-session candidate may also be fitted with its
 parameters shared by every session (:mod:`.shared`). Each candidate is then polished by
 the study's own objective where it passes the fixed bar (the fit a user may accept);
 the others keep their chi-square fits, and ``value_after`` is the study's objective at
