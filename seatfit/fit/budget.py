@@ -17,9 +17,9 @@ field) it is ``sqrt(e² + (b / |H_meas|)²)``.
 The widening is conservative: at a peak blurred by 5 random errors (a lateral apparent
 mass on 4 s segments) it also dilutes a real effect's evidence there (a hidden
 softening's ΔBIC -82 became -33 and its effect size 2.7 sigma 0.9). Taking the
-baseline's complex blurring out of the estimate instead keeps that evidence; on
-estimates blurred as a lab's are, neither passes every diagnose test yet (issue #19's
-eighth-session note; the branch welch-correction).
+baseline's complex blurring (:func:`resolution_error`) out of the estimate instead
+keeps that evidence, but was not better overall on the randomised benchmark's blurred
+studies, and neither way passes every diagnose test on blurred synthetic estimates.
 """
 
 from __future__ import annotations
