@@ -109,8 +109,8 @@ def write_study(study: DiagnoseStudy, folder: Path) -> Path:
         "channels": {c: {"log": log, "column": col, "units": u}
                      for c, (col, u) in columns.items()},
         "estimate": {"window": "hann", "segment_s": float(study.segment_s), "overlap": 0.5,
-                     "estimator": "H1",
-                     "detrend": "constant", "band_hz": [0.25, float(study.f_hi)],
+                     "estimator": "H1", "detrend": "constant",
+                     "band_hz": [0.25, float(study.f_hi)],
                      "quantities": quantities},
         "model": {"name": study.model,
                   "fixed": {m: float(study.truth[m]) for m in fixed_masses(load_model(study.model))}},

@@ -64,7 +64,9 @@ vertical7   vertical-7dof        the transmissibilities of vertical-7dof.yaml: `
   response averaged over the window's spectral window, :func:`_estimated`) plus complex
   circular Gaussian noise of relative sd ``noise[quantity]`` (each uniform in 0.5..2 %),
   with that random error and the averages of a 64 s record stored. A lab's estimate is
-  blurred so: at a lightly damped peak on 4 s segments by 5-17 random errors.
+  blurred so: by 5 random errors at a lateral apparent-mass peak on 8 s segments, and
+  the estimate of a fore-aft study on 4.6 s segments misses its own sharp response by
+  up to 17 (noise included).
   ``draw(..., welch=False)`` gives the studies as first drawn: the model's own responses
   on 8 s lines, the same truths, effects and sizes.
 
