@@ -325,8 +325,12 @@ def _estimated(model, values: dict, freq, family: Family) -> dict[str, np.ndarra
     expects of each quantity: the response averaged over the window's spectral window
     (:func:`seatfit.spectral.resolution.blurred`, Bendat & Piersol 8.5.1; checked
     against scipy's Welch estimate of a time history in tests/test_diagnose_judged.py)."""
-    return {q.name: blurred(lambda f, q=q: _quantities(model, values, f, family)[q.name],
-                            freq, WINDOW)[0] for q in family.quantities}
+    names = [q.name for q in family.quantities]
+    def H_of(f):                    # every quantity from one evaluation of the model
+        H = _quantities(model, values, f, family)
+        return np.stack([H[n] for n in names])
+    expected, _ = blurred(H_of, freq, WINDOW)
+    return dict(zip(names, expected))
 
 
 def _n_avg(segment_s: float) -> int:
