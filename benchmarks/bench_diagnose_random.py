@@ -318,7 +318,9 @@ def main(argv=None) -> None:
                         help="write every study's row as JSON (after each study)")
     parser.add_argument("--sharp", action="store_true",
                         help="the model's own responses on 8 s lines (the estimates without "
-                             "the window's blurring, as drawn before: diagnose_problems.draw)")
+                             "the window's blurring, as drawn before: diagnose_problems.draw); "
+                             "no Welch estimate is so, and diagnose takes out of them a "
+                             "blurring they do not have")
     parser.add_argument("--summarize", type=Path, nargs="+", metavar="JSON",
                         help="print the summary of rows written by --out (several runs "
                              "of one family together) and exit")

@@ -170,6 +170,16 @@ from seatfit.io.store import transaction, write_tree            # noqa: E402
 from seatfit.models.mechanism import build                      # noqa: E402
 from seatfit.models.spec import load_model                      # noqa: E402
 from seatfit.spectral.frf import FRF                            # noqa: E402
+from seatfit.spectral.resolution import blurred                 # noqa: E402
+
+
+def welch_expected(H_of, freq_hz, window="hann"):
+    """What a Welch estimate made with ``window`` expects of a response ``H_of(f)`` at
+    the lines ``freq_hz`` (1/segment apart): the response averaged over the window's
+    spectral window (``spectral.resolution.blurred``, checked against scipy's Welch
+    estimate of a time history in test_diagnose_judged.py). Synthetic estimates are made
+    so, as the estimate stage would make them: diagnose takes that blurring out."""
+    return blurred(H_of, np.asarray(freq_hz, dtype=float), window)[0]
 
 # a one-session study with a hidden effect that diagnose finds in seconds (test_lineage,
 # test_diagnose's stage checks): vertical-sdof + an attached mass at the base, 1 % noise
@@ -180,7 +190,8 @@ SDOF_HIDDEN = {"effect": "attached_mass", "at": "base", "f0_hz": 8.0, "mass_kg":
 
 
 def hidden_effect_study(folder, study_template):
-    """One session of vertical-sdof + SDOF_HIDDEN as /spectra; the config fits the base model."""
+    """One session of vertical-sdof + SDOF_HIDDEN as /spectra (a Hann Welch estimate's
+    expectation, :func:`welch_expected`, plus 1 % noise); the config fits the base model."""
     src, config = study_template
     copy_study_files(src, folder)
     path = folder / "study.yaml"
@@ -190,8 +201,9 @@ def hidden_effect_study(folder, study_template):
                        "seed": 3, "per": "session"})
     write_config(path, config)
     spec = apply_effects(load_model("vertical-sdof"), [SDOF_HIDDEN])
-    H = build(spec).frf(SDOF_FREQ, {n: p.value for n, p in spec.parameters.items()},
-                        outputs=["apparent_mass"])["apparent_mass"]
+    values = {n: p.value for n, p in spec.parameters.items()}
+    H = welch_expected(lambda f: build(spec).frf(f, values, outputs=["apparent_mass"])
+                       ["apparent_mass"], SDOF_FREQ)
     rng = np.random.default_rng(0)
     z = rng.standard_normal(H.size) + 1j * rng.standard_normal(H.size)
     H = H + SDOF_ERROR * np.abs(H) * z

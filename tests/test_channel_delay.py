@@ -10,7 +10,7 @@ here from the undelayed model response.
 import numpy as np
 import pytest
 
-from conftest import write_config
+from conftest import welch_expected, write_config
 from seatfit import pipeline
 from seatfit.config import load_config
 from seatfit.diagnose.residuals import Failure
@@ -189,8 +189,10 @@ def skewed_study(study, tau=TAU, magnitudes=(0.3, 0.98, 1.92), seed=0, effects=(
     write_config(path, config)
     spec = load_model(MODEL)
     truth = {n: p.value * TRUTH.get(n, 1.0) for n, p in spec.parameters.items()}
-    H = build(spec).frf(FREQ, truth, outputs=["apparent_mass"])["apparent_mass"]
-    skewed = (H + PLATE) * np.exp(-2j * np.pi * FREQ * tau) - PLATE
+    def skewed_of(f):
+        H = build(spec).frf(f, truth, outputs=["apparent_mass"])["apparent_mass"]
+        return (H + PLATE) * np.exp(-2j * np.pi * f * tau) - PLATE
+    skewed = welch_expected(skewed_of, FREQ)     # as a Hann Welch estimate expects it
     rng = np.random.default_rng(seed)
     spectra = {}
     for m in magnitudes:

@@ -12,7 +12,7 @@ import yaml
 from click.testing import CliRunner
 from scipy import optimize
 
-from conftest import hidden_effect_study, write_config
+from conftest import hidden_effect_study, welch_expected, write_config
 from seatfit import pipeline
 from seatfit.cli import main
 from seatfit.config import load_config
@@ -41,7 +41,8 @@ def equivalent_k1(model, params, psd, kn):
 
 
 def synthetic_study(folder: Path, study, effect=None, softening_kn=None, seed=0, fixed=None):
-    """A 3-magnitude study whose /spectra come from lateral-3dof-B (+ effect) with noise."""
+    """A 3-magnitude study whose /spectra come from lateral-3dof-B (+ effect) as a Hann
+    Welch estimate on 8 s segments expects them (:func:`welch_expected`), with noise."""
     path, config = study
     config["sessions"] = [dict(config["sessions"][0], id=f"e{i + 1}", magnitude=m)
                           for i, m in enumerate(MAGNITUDES)]
@@ -65,7 +66,8 @@ def synthetic_study(folder: Path, study, effect=None, softening_kn=None, seed=0,
             p = dict(params)
             if softening_kn:
                 p["k1"] = equivalent_k1(model, params, psd, softening_kn)
-            H = model.frf(FREQ, p, outputs=["apparent_mass"])["apparent_mass"]
+            H = welch_expected(lambda f, p=p: model.frf(f, p, outputs=["apparent_mass"])
+                               ["apparent_mass"], FREQ)
             noise = rng.standard_normal(len(H)) + 1j * rng.standard_normal(len(H))
             H = H + ERROR * np.abs(H) * noise     # e |H| in each part, as diagnose assumes
             frf = FRF(FREQ, H, "kg", np.full(len(FREQ), 0.99), np.full(len(FREQ), ERROR), 20, psd)

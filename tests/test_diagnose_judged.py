@@ -87,8 +87,7 @@ def test_the_window_bias_taken_out_leaves_the_truth_at_the_random_error_of_a_wel
     above its expectation; against the estimate with the window's predicted blurring of
     the truth taken out (``spectral.resolution``, complex) it is at its expectation (2 per
     line: real and imaginary parts), within 3 of its standard deviations (lines
-    correlated: N_eff). The blurring's modulus alone, added to the variance, also gives a
-    chi-square no higher than expected (the earlier, weaker budget)."""
+    correlated: N_eff)."""
     from seatfit.spectral.resolution import dense_grid, expected_estimate
     spec = load_model("lateral-3dof-B")
     params = {n: p.value for n, p in spec.parameters.items()} | {"c1": 300.0}
@@ -108,10 +107,8 @@ def test_the_window_bias_taken_out_leaves_the_truth_at_the_random_error_of_a_wel
     spread = np.sqrt(2 * n_eff) * n / n_eff
     raw = np.sum(np.abs(frf.H - truth) ** 2 / sigma ** 2)
     judged = np.sum(np.abs(frf.H - blur - truth) ** 2 / sigma ** 2)
-    widened = np.sum(np.abs(frf.H - truth) ** 2 / (sigma ** 2 + np.abs(blur) ** 2))
     assert raw > n + 4 * spread
     assert abs(judged - n) < 3 * spread
-    assert widened < n + 3 * spread
 
 
 def test_a_transmissibility_delay_is_significant_under_a_modulus_objective(study):
@@ -156,3 +153,43 @@ def test_diagnose_twice_gives_the_same_answer(study):
     first, second = (json.loads(r.output) for r in runs)
     assert first == second
     assert first["suggestions"][0]["effect"] == "delay"
+
+
+def test_the_baseline_refitted_to_the_estimate_without_its_own_blurring_reaches_the_floor(
+        study):
+    """A Welch estimate of lateral-3dof-B with a sharp apparent-mass peak (c1 = 300 N s/m,
+    960 averages, coherence 0.999, 0.125 Hz lines). Fitted to the estimate as it is, the
+    right model misses it by far more than its random error (chi-square/n > 1.5): the
+    window's blurring is no noise. Refitted to the estimate with its own blurring taken
+    out (``search.judged_reference``: the blurring at the baseline refitted so), the
+    residuals are at the random error: chi-square per real and imaginary part 1 within 3
+    of its standard deviations (lines correlated: N_eff), and c1 is within 3 % of the
+    truth."""
+    from seatfit.diagnose.search import judged_reference, refit
+    from seatfit.fit.verdict import scaled_residuals
+    from seatfit.stages.records import read_fits, read_spectra
+    spec = load_model("lateral-3dof-B")
+    truth = {n: p.value for n, p in spec.parameters.items()} | {"c1": 300.0}
+    model = build(spec)
+    x, y = welch_record(lambda f: model.frf(f, truth, outputs=["apparent_mass"])
+                        ["apparent_mass"], 960 * NPERSEG // 2, 0.0316, np.random.default_rng(4))
+    frf = estimate_frf(x, y, fs=FS_HZ, window="hann", nperseg=NPERSEG, noverlap=NPERSEG // 2,
+                       detrend="constant", estimator="H1", units="kg").band(*BAND_HZ)
+    path = write_study(study, {"name": "lateral-3dof-B"}, {"e1": {"am": frf}})
+    cfg = load_config(path)
+    raw = read_spectra(cfg.output)
+    (fit,) = read_fits(cfg.output).values()
+    n, n_eff = 2 * frf.freq_hz.size, 2 * frf.freq_hz.size * frf.independent_fraction
+    spread = np.sqrt(2 / n_eff)                         # sd of chi-square / n
+
+    def mean_r2(pairs):
+        ((problem, f),) = pairs
+        r = scaled_residuals(problem, np.array([f.params[k].value for k in problem.names]))
+        assert r.size == n                          # real and imaginary parts
+        return float(r @ r) / n
+    as_is = refit(cfg, raw, model, {fit.unit: fit.values}, per="session", chi2=True)
+    assert mean_r2(as_is) > 1.5
+    _, judged = judged_reference(cfg, raw, model, {fit.unit: fit.values}, per="session",
+                                 seed=1)
+    assert abs(mean_r2(judged) - 1) < 3 * spread
+    assert judged[0][1].params["c1"].value == pytest.approx(300.0, rel=0.03)

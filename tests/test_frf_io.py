@@ -147,6 +147,37 @@ def test_a_csv_table_exported_from_an_estimated_study_fits_to_the_same_parameter
         assert fit.verdict.noise_floor == before[unit].verdict.noise_floor != "unknown"
 
 
+def test_the_window_blurring_is_taken_out_of_an_estimate_not_of_an_imported_frf(fitted,
+                                                                                 tmp_path):
+    """Diagnose judges an estimate with its model's window blurring taken out
+    (``fit.budget.without_blur``): of the study estimated from logs (Hann) the lines
+    around the resonance move, by the blurring of a Hann window over the model there;
+    of the same FRFs read back from the CSV tables (``kind: frf``, made by an estimator
+    the config does not describe) no line moves."""
+    from seatfit.fit.budget import resolution_error, without_blur
+    from seatfit.fit.plan import plan
+    from seatfit.models.mechanism import build
+    from seatfit.models.spec import load_model
+    folder, path = fitted
+    model = build(load_model("vertical-sdof"))
+    imported = frf_config(tmp_path, {"units": "kg", "path": str(folder / "csv" / "{session}_am.csv")},
+                          sessions=("s1", "s2"))
+    fits = {f.unit: f.values for f in pipeline.read_fits(load_config(path).output).values()}
+    for cfg_path, moves in ((path, True), (imported, False)):
+        cfg = load_config(cfg_path)
+        spectra = pipeline.estimate(cfg_path)["store"] if not moves else cfg.output
+        spectra = pipeline.read_spectra(spectra)
+        units = [(p, p.x0) for _, p in plan(cfg, spectra, model, per="session", starts=fits)]
+        judged = without_blur(spectra, units, cfg)
+        for problem, x in units:
+            (m,), (blur,) = problem.measured, resolution_error(problem, x, "hann")
+            take = np.searchsorted(spectra[m.session]["am"].freq_hz, m.frf.freq_hz)
+            change = spectra[m.session]["am"].H[take] - judged[m.session]["am"].H[take]
+            assert np.abs(blur).max() > 1e-3 * np.abs(m.frf.H).max()   # a blurring to take
+            np.testing.assert_allclose(change, blur if moves else 0.0, rtol=0,
+                                       atol=1e-12 * np.abs(m.frf.H).max())
+
+
 def test_a_lab_table_in_other_units_and_conventions_reads_as_the_closed_form(tmp_path):
     """N/g, phase in degrees with the physicists' exp(-jwt), an absolute random error."""
     H = sdof_am(FREQ)

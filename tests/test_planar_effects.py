@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import write_config
+from conftest import welch_expected, write_config
 from seatfit import pipeline
 from seatfit.config import load_config
 from seatfit.diagnose.residuals import Failure
@@ -204,7 +204,8 @@ BACKREST = {"effect": "link", "at": "trunk", "to": "base", "direction": "x", "k"
 
 def _seven_dof_study(study, effect):
     """One session of head, chest, thigh and leg transmissibilities made by vertical-7dof
-    with ``effect``, 1 % complex noise, the joint torsional parameters fixed (known) to
+    with ``effect`` as a Hann Welch estimate on 2 s segments expects them
+    (:func:`welch_expected`), 1 % complex noise, the joint torsional parameters fixed (known) to
     keep the search small, fitted: the config's path and each response's largest
     relative change by the effect."""
     path, config = study
@@ -222,6 +223,8 @@ def _seven_dof_study(study, effect):
     H = build(truth).frf(FREQ_7DOF)
     H0 = build(base).frf(FREQ_7DOF)
     change = [np.max(np.abs(H[n] / H0[n] - 1)) for n in outputs]
+    expected = {n: welch_expected(lambda f, n=n: build(truth).frf(f, outputs=[n])[n],
+                                  FREQ_7DOF) for n in outputs}
     rng = np.random.default_rng(0)
     cfg = load_config(path)
     psd = np.full(len(FREQ_7DOF), 1.0 / (FREQ_7DOF[-1] - FREQ_7DOF[0]))
@@ -229,7 +232,7 @@ def _seven_dof_study(study, effect):
         group = f.create_group("spectra").create_group("e1")
         for n in outputs:
             noise = rng.standard_normal(FREQ_7DOF.size) + 1j * rng.standard_normal(FREQ_7DOF.size)
-            h = H[n] + ERROR * np.abs(H[n]) / np.sqrt(2) * noise
+            h = expected[n] + ERROR * np.abs(H[n]) / np.sqrt(2) * noise
             frf = FRF(FREQ_7DOF, h, "1", np.full(len(FREQ_7DOF), 0.99),
                       np.full(len(FREQ_7DOF), ERROR), 20, psd)
             write_tree(group.create_group(n), frf.to_tree())

@@ -151,5 +151,5 @@ def test_the_candidates_figure_plots_the_stored_model_responses(diagnosed):
         np.testing.assert_allclose(to_data(v[:, 1], y_map), np.abs(H[sel]),
                                    atol=2e-3 * np.ptp(np.abs(H[sel])))
     # the panel covers the failing band
-    assert f.min() <= min(b[0] for b in band) and f.max() >= max(b[1] for b in band) - 1e-9
+    assert f.min() <= min(b[0] for b in band) + tol and f.max() >= max(b[1] for b in band) - tol
     assert s["effect"] in open(path, encoding="utf-8").read()

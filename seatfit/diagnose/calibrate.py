@@ -6,8 +6,9 @@ bump anywhere in the band, and adjacent Welch lines are correlated. So the thres
 calibrated on data where nothing is missing:
 
 1. replicate data sets are drawn from the baseline's chi-square fit: its model FRF on
-   every fitted line plus complex Gaussian noise with the error budget's standard
-   deviation (``e |H|`` in the real and in the imaginary part) and the correlation of
+   every fitted line (what the judged estimates hold once the window's blurring is
+   taken out, ``fit.budget``) plus complex Gaussian noise with the random error's
+   standard deviation (``e |H|`` in the real and in the imaginary part) and the correlation of
    adjacent lines of the study's window, overlap and averages
    (:func:`seatfit.spectral.independence.bin_correlation`);
 2. on each replicate the baseline and the candidates are refitted by chi-square, warm

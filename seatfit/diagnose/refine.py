@@ -1,7 +1,8 @@
 """A diagnosis's candidates refined after the first search (:mod:`.run`): each shared by
 every session where that could pay (:func:`share`), the best refitted by the global
-strategy (:func:`globally`), and the baseline they are measured from made the lowest one
-reachable from where they went (:func:`rebase`).
+strategy (:func:`globally`), the baseline they are measured from made the lowest one
+reachable from where they went (:func:`rebase`), and each under the bar judged against
+the estimates with its own window blurring taken out (:func:`own_blur`).
 
 ``ctx`` is the diagnosis's context (``run._Context``): config, spectra, the baseline's
 model and its chi-square fit (``reference``), the search's seed and band.
@@ -21,9 +22,9 @@ from ..fit.record import FitRecord
 from ..fit.runner import run_fit
 from ..models.mechanism import build
 from .judge import at_floor, implausible, reached
-from .search import (Candidate, added_means, better_reference, clipped_start, score_fits,
-                     SEARCH_OBJECTIVE, SEARCH_OPTIONS)
-from .shared import fit_shared, worth_sharing
+from .search import (Candidate, added_means, better_reference, clipped_start,
+                     judged_reference, score_fits, SEARCH_OBJECTIVE, SEARCH_OPTIONS)
+from .shared import fit_shared, fixed_cfg, worth_sharing
 
 GLOBAL = 4       # candidates refitted by the default global strategy, at most
 
@@ -112,6 +113,47 @@ def rebase(ctx, cands: list[Candidate]) -> None:
         else:
             ctx.reference, ctx.reference_pairs = new, pairs
             ctx.reference_fits = {f.unit: f for _, f in pairs}
+
+
+def own_blur(ctx, cands: list[Candidate]) -> None:
+    """Each candidate under the bar judged as the baseline is: against what the estimator
+    makes of the candidate itself, its own window blurring taken out of the estimates
+    and the candidate refitted there by chi-square from its fits, as the baseline is
+    (:func:`.search.judged_reference`).
+
+    The search judges every candidate against the baseline's blurring (one set of judged
+    estimates, cheap). Where a missing effect moves or sharpens a peak that blurring is
+    not the candidate's, and the difference is evidence wrongly placed: the candidate's
+    own is the model's expected estimate, to first order, for the same raw estimates.
+    Their reference is the baseline judged so too, from its fit after :func:`rebase`
+    (which may have moved it far from the fit whose blurring the search took out); the
+    candidates above the bar keep their ΔBIC on the search's footing."""
+    below = [c for c in cands if c.delta_bic < SIGNIFICANT_DBIC]
+    references = {}
+    for joint in {c.joint for c in below}:
+        old = ctx.joint_pairs if joint else ctx.reference_pairs
+        _, pairs = judged_reference(ctx.cfg, ctx.raw_spectra, ctx.model,
+                                    {f.unit: f.values for _, f in old},
+                                    per="joint" if joint else ctx.per, seed=ctx.seed)
+        references[joint] = score_fits(pairs)
+    for cand in below:
+        model_c = build(apply_effects(ctx.spec, [cand.effect]))
+        cfg = fixed_cfg(ctx.cfg, cand.shared) if cand.shared else ctx.cfg
+        spectra, pairs = judged_reference(cfg, ctx.raw_spectra, model_c,
+                                          {f.unit: f.values for _, f in cand.pairs},
+                                          per="joint" if cand.joint else ctx.per,
+                                          seed=ctx.seed)
+        if cand.shared:             # its shared values refitted there too, as share fits them
+            shared, values, edges = fit_shared(
+                ctx.cfg, spectra, model_c, {f.unit: {**f.values, **cand.shared}
+                                            for _, f in pairs}, list(cand.shared),
+                per=ctx.per, seed=ctx.seed, objective=SEARCH_OBJECTIVE,
+                weights="inverse_variance", options=SEARCH_OPTIONS)
+            if edges == 0:
+                pairs, cand.shared = shared, values
+        cand.pairs = pairs
+        cand.delta_bic = score_fits(pairs, len(cand.shared)).bic - references[cand.joint].bic
+        cand.params = cand.shared or added_means(ctx.model, model_c, pairs)
 
 
 def share(ctx, cand: Candidate, below: float) -> None:

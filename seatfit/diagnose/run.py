@@ -4,16 +4,18 @@ Stage code: config, spectra and the baseline FitRecords in, a `result.Diagnosis`
 (with every candidate's fits, which the stage stores, one run per candidate).
 
 Candidates are searched and scored by chi-square: complex residuals in units of the
-error budget (``fit.budget``: the random error and the window's bias of the baseline
-model), also for a study whose objective compares moduli (``search.SEARCH_OBJECTIVE``).
-The baseline is first refitted that way (warm start), so baseline and candidates are
-compared on the same footing, and after the search again from every candidate's own
-base values (:func:`.refine.rebase`: a ΔBIC is measured from the lowest baseline
-reachable, not from one that stopped short). A per-session candidate may also be fitted with its
+random error, against the estimates with the window's blurring of the baseline model
+taken out (``fit.budget``; the baseline refitted to them, ``search.judged_reference``),
+also for a study whose objective compares moduli (``search.SEARCH_OBJECTIVE``). So the
+baseline and candidates are compared on the same footing, and after the search the
+baseline is refitted again from every candidate's own base values
+(:func:`.refine.rebase`: a ΔBIC is measured from the lowest baseline reachable, not from
+one that stopped short), and each candidate under the bar is judged against its own
+blurring (:func:`.refine.own_blur`). A per-session candidate may also be fitted with its
 parameters shared by every session (:mod:`.shared`). Each candidate is then polished by
-the study's own objective where it passes the fixed bar (the fit a user may accept);
-the others keep their chi-square fits, and ``value_after`` is the study's objective at
-them.
+the study's own objective, on the estimates as they are, where it passes the fixed bar
+(the fit a user may accept); the others keep their chi-square fits, and
+``value_after`` is the study's objective at them.
 """
 
 from __future__ import annotations
@@ -24,7 +26,6 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..effects import apply_effects
-from ..fit.budget import with_bias
 from ..fit.plan import plan
 from ..fit.record import FitRecord
 from ..fit.runner import run_fit
@@ -37,7 +38,7 @@ from .result import Diagnosis
 from .baseline import baseline_per, converged_baseline, from_siblings, identifiability
 from .judge import (AMBIGUOUS_DBIC, ambiguity, effect_size, implausible, mark_dominated,
                     significant)
-from .refine import globally, implausible_fit, preferred, rebase, share
+from .refine import globally, implausible_fit, own_blur, preferred, rebase, share
 from .residuals import find_failures
 from .shared import fixed_cfg
 from ..fit.metrics import SIGNIFICANT_DBIC
@@ -45,7 +46,7 @@ from ..config import DEFAULT_OPTIMIZER
 from .candidates import (candidates, config_entry, softening_guess, softening_kn_max,
                          softening_starts, trends, variants)
 from .search import (Candidate, Score, added_means, best_start, clipped_start, fit_values,
-                     mean_values, refit, score_fits, study_value, to_explore,
+                     judged_reference, mean_values, refit, score_fits, study_value, to_explore,
                      SEARCH_OBJECTIVE, SEARCH_OPTIONS)
 
 EXPLORE = 2      # candidates explored with the global strategy where no start is
@@ -56,7 +57,8 @@ EXPLORE = 2      # candidates explored with the global strategy where no start i
 @dataclass
 class _Context:
     cfg: object
-    spectra: dict
+    spectra: dict                     # the estimates judged (``fit.budget.without_blur``)
+    raw_spectra: dict                 # ... and as estimated: the study's own objective
     spec: object
     model: object
     by_unit: dict
@@ -88,23 +90,23 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     baseline, better = from_siblings(cfg, spectra, model, baseline, per, seed)
     refits = [r for r in refits if r["unit"] not in {b["unit"] for b in better}] + better
     by_unit = {f.unit: f for f in baseline}
-    # judged against random error plus the estimator's blurring of the baseline model
-    spectra = with_bias(spectra, [(p, fit_values(p, by_unit[u])) for u, p in
-                                  plan(cfg, spectra, model, per=per)], cfg.estimate.window)
+    # judged against what the estimator makes of the baseline: its blurring by the
+    # window taken out of the estimates (fit.budget), at the baseline refitted to them
+    raw = spectra
+    spectra, ref = judged_reference(cfg, raw, model, {u: f.values for u, f in by_unit.items()},
+                                    per=per, seed=seed)
+    ref_fits = {f.unit: f for _, f in ref}
     units = plan(cfg, spectra, model, per=per)
     failures = []
     for unit, problem in units:
-        x = fit_values(problem, by_unit[unit])
+        x = fit_values(problem, ref_fits[unit])
         for m, h in zip(problem.measured, problem.responses(x[None, :])):
             failures += find_failures(m.session, m.quantity, m.frf, h[0])
     freqs = np.concatenate([m.frf.freq_hz for _, p in units for m in p.measured])
-    ctx = _Context(cfg, spectra, spec, model, by_unit, per, seed,
+    ctx = _Context(cfg, spectra, raw, spec, model, by_unit, per, seed,
                    (float(freqs.min()), float(freqs.max())), failures, base_fit.effects,
                    mean_values(baseline), baseline)
-    fitted = {u: f.values for u, f in by_unit.items()}
-    ref = refit(cfg, spectra, model, fitted, per=per, seed=seed, chi2=True)
-    ctx.reference, ctx.reference_fits = score_fits(ref), {f.unit: f for _, f in ref}
-    ctx.reference_pairs = ref
+    ctx.reference, ctx.reference_fits, ctx.reference_pairs = score_fits(ref), ref_fits, ref
     stiffness_trends = trends(baseline, cfg.sessions) if per in ("session", "mean") else {}
     kinds = {q.name: response_kind(q) for q in cfg.estimate.quantities}
     outputs = {m.quantity: m.output for m in units[0][1].measured}
@@ -135,6 +137,7 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
             best = min(best, cand.delta_bic)
     globally(ctx, cands)
     rebase(ctx, cands)
+    own_blur(ctx, cands)
     holdout = HoldOut(cfg, spectra, seed)
     for i, cand in enumerate(cands):
         searched = [f for _, f in cand.pairs]
@@ -192,7 +195,7 @@ def _search(ctx: _Context, cand: Candidate, explore: bool, wide: bool = True) ->
             ref = refit(ctx.cfg, ctx.spectra, ctx.model, {"*": ctx.base_start}, per="joint",
                         seed=ctx.seed, chi2=True)
             ctx.joint_ref, ctx.joint_pairs = score_fits(ref), ref
-            (_, polished), = refit(ctx.cfg, ctx.spectra, ctx.model,
+            (_, polished), = refit(ctx.cfg, ctx.raw_spectra, ctx.model,
                                    {"*": ref[0][1].values},
                                    per="joint", seed=ctx.seed)
             ctx.joint_value = polished.value
@@ -287,16 +290,16 @@ def _polish(ctx: _Context, cand: Candidate, converge: bool) -> None:
     cfg = fixed_cfg(ctx.cfg, cand.shared) if cand.shared else ctx.cfg
     if not converge:
         cand.fits = [f for _, f in cand.pairs]
-        cand.value_after = study_value(cfg, ctx.spectra, model_c, per, cand.fits)
+        cand.value_after = study_value(cfg, ctx.raw_spectra, model_c, per, cand.fits)
         if cand.joint not in ctx.chi2_values:
             reference = ctx.joint_pairs if cand.joint else ctx.reference_pairs
-            ctx.chi2_values[cand.joint] = study_value(ctx.cfg, ctx.spectra, ctx.model, per,
+            ctx.chi2_values[cand.joint] = study_value(ctx.cfg, ctx.raw_spectra, ctx.model, per,
                                                       [f for _, f in reference])
         cand.value_before = ctx.chi2_values[cand.joint]
         return
     starts = {f.unit: f.values for _, f in cand.pairs}
     effects = (*ctx.base_effects, cand.effect)
-    fits = [f for _, f in refit(cfg, ctx.spectra, model_c, starts, per=per,
+    fits = [f for _, f in refit(cfg, ctx.raw_spectra, model_c, starts, per=per,
                                 seed=ctx.seed, effects=effects)]
     cand.fits = fits
     cand.value_after = float(sum(f.value for f in fits))

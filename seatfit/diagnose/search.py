@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..fit.budget import without_blur
 from ..fit.plan import plan
 from ..fit.record import FitRecord
 from ..fit.runner import run_fit
@@ -157,6 +158,24 @@ def refit(cfg, spectra, model, starts: dict[str, dict], *, per=None, sessions=No
         out.append((problem, run_fit(problem, optimizer=optimizer, options=dict(options or {}),
                                      seed=seed, rng=rng, unit=unit, effects=tuple(effects))))
     return out
+
+
+def judged_reference(cfg, raw: dict, model, fitted: dict[str, dict], *, per: str,
+                     seed: int) -> tuple[dict, list]:
+    """(the judged spectra, the baseline's chi-square refit on them: [(problem, fit)]).
+
+    The judged spectra are ``raw`` with the window's blurring of the model taken out
+    (``fit.budget.without_blur``). A model ``fitted`` ({unit: values}) to the raw
+    estimates has absorbed part of that blurring, so the blurring is taken at the model
+    refitted to the judged spectra: once at ``fitted``, then once at that refit (the
+    fixed point, ``fit.budget``). Used for the baseline and for each candidate under the
+    bar (``refine.own_blur``)."""
+    for _ in range(2):
+        units = plan(cfg, raw, model, per=per, starts=fitted)
+        spectra = without_blur(raw, [(p, p.x0) for _, p in units], cfg)
+        ref = refit(cfg, spectra, model, fitted, per=per, seed=seed, chi2=True)
+        fitted = {f.unit: f.values for _, f in ref}
+    return spectra, ref
 
 
 def better_reference(cfg, spectra, model, reference_pairs, fitted: list[list], *, per: str,

@@ -1,25 +1,34 @@
-"""The error budget a model is judged against: random error plus the window's bias.
+"""What a model is judged against: the Welch estimate with the model's blurring taken out.
 
-A fitted model is compared with a Welch estimate, which is the true response blurred by
-the segment window (:mod:`seatfit.spectral.resolution`). Where the model is sharp the
-blurring can exceed the random error (coherence near 1), and a model that is right
-"misses" the estimate there by a few standard deviations: chance food for any effect
-that flattens peaks (extra damping). The diagnose stage therefore judges residuals
-against the budget
+A Welch estimate does not sample the true response at its lines: it is the response
+averaged over the segment window's spectral window (:mod:`seatfit.spectral.resolution`).
+Where the response is sharp that blurring can exceed the random error (coherence near
+1), and a model that is right "misses" the estimate there by several standard
+deviations. The miss is structured (a peak flattened and widened), so an effect that
+reshapes a peak, a tiny attached resonator, extra damping, fits it and looks
+significant. The diagnose stage therefore compares every model with what the estimator
+would make of the baseline, line by line (complex):
 
-    sigma_k² = (e_k |H_meas,k|)² + |E[H1_model](f_k) - H_model(f_k)|²
+    H_judged,k = H_meas,k - (E[H1_model](f_k) - H_model(f_k)),
 
-computed once from the baseline fit, the same for the baseline and every candidate:
-the random error ``e`` of the estimate (Bendat & Piersol) and the bias the estimator
-would add to the baseline model. As a normalised error (the FRF's ``random_error``
-field) it is ``sqrt(e² + (b / |H_meas|)²)``.
+the model's expected blurring (:func:`resolution_error`) taken out of the estimate, with
+the random error ``e |H_meas|`` kept (Bendat & Piersol). The baseline fitted to the raw
+estimate has absorbed part of the blurring as damping, so its own blurring falls short:
+the blurring taken out is that of the baseline refitted to the judged estimate
+(``diagnose.search.judged_reference``: taken out at the fit, refitted, taken out again
+at the refit, refitted). On a blurred vertical 7-DOF control a third round moved no
+session's chi-square/n by 1e-3. A candidate that passes the bar is judged against its
+own blurring (``diagnose.refine.own_blur``): where a missing effect moves or sharpens a
+peak, the baseline's blurring is not the candidate's.
 
-The widening is conservative: at a peak blurred by 5 random errors (a lateral apparent
-mass on 4 s segments) it also dilutes a real effect's evidence there (a hidden
-softening's ΔBIC -82 became -33 and its effect size 2.7 sigma 0.9). Taking the
-baseline's complex blurring (:func:`resolution_error`) out of the estimate instead
-keeps that evidence, but was not better overall on the randomised benchmark's blurred
-studies, and neither way passes every diagnose test on blurred synthetic estimates.
+Measured on blurred estimates (the randomised diagnose benchmark, a vertical 7-DOF
+control on 9.3 s segments): widening the random error by the blurring's modulus instead
+(an earlier budget, sigma² = (e|H|)² + |b|²) brought chi-square/n to 1 but left the
+structure, and a 0.15 kg "attached mass" resonating at 3.4 Hz took ΔBIC -71 from it;
+with the blurring taken out the best candidate is at ΔBIC +5.8.
+
+An FRF read from a file (a quantity of kind ``frf``) was made by an estimator the config
+does not describe, and is judged as it is.
 """
 
 from __future__ import annotations
@@ -61,23 +70,33 @@ def resolution_error(problem, x: np.ndarray, window: str) -> list[np.ndarray]:
     return out
 
 
-def with_bias(spectra: dict, problems_and_x, window: str) -> dict:
-    """``spectra`` ({session: {quantity: FRF}}) with each fitted line's random error
-    widened by the baseline model's resolution bias (module docstring). Lines outside
-    the fit band, and FRFs without a random error, are kept as they are."""
+def welch_quantities(cfg) -> set[str]:
+    """The config's quantities a Welch estimate of the logs made, with its window: those
+    whose blurring :func:`without_blur` takes out (an FRF read from a file, or a
+    reference curve, is judged as it is)."""
+    return {q.name for q in cfg.estimate.quantities
+            if q.kind in ("transmissibility", "apparent_mass") and q.frf is None}
+
+
+def without_blur(spectra: dict, problems_and_x, cfg) -> dict:
+    """``spectra`` ({session: {quantity: FRF}}, as estimated) with each fitted line's
+    expected blurring by the config's window at the model (``problems_and_x``:
+    [(problem, x)]) taken out (module docstring), the random error kept. Only the
+    :func:`welch_quantities` are changed; lines outside the fit band, FRFs without a
+    random error (not judged by chi-square) and a mean unit's targets are kept as they
+    are."""
+    estimated = welch_quantities(cfg)
     out = {s: dict(by_q) for s, by_q in spectra.items()}
-    done = set()                    # a target fitted in two units is widened once
+    done = set()                    # a target fitted in two units is corrected once
     for problem, x in problems_and_x:
-        for m, error in zip(problem.measured, resolution_error(problem, x, window)):
-            bias = np.abs(error)
+        for m, blur in zip(problem.measured, resolution_error(problem, x, cfg.estimate.window)):
             frf: FRF | None = out.get(m.session, {}).get(m.quantity)   # None: a mean unit
-            if frf is None or frf.random_error is None or (m.session, m.quantity) in done:
+            if (frf is None or frf.random_error is None or m.quantity not in estimated
+                    or (m.session, m.quantity) in done):
                 continue
             done.add((m.session, m.quantity))
             take = np.searchsorted(frf.freq_hz, m.frf.freq_hz)
-            e = np.array(frf.random_error, dtype=float)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                rel = np.nan_to_num(bias / np.abs(frf.H[take]), nan=0.0, posinf=0.0)
-            e[take] = np.hypot(e[take], rel)
-            out[m.session][m.quantity] = replace(frf, random_error=e)
+            h = np.array(frf.H, dtype=complex)
+            h[take] -= np.nan_to_num(blur)
+            out[m.session][m.quantity] = replace(frf, H=h)
     return out
