@@ -6,11 +6,11 @@ free masses and stiffnesses absorb an attached mass or a loss factor). No method
 such an effect from these data, so the benchmark tells those studies apart from the ones
 where a diagnosis can and must find it. The oracle knows the truth:
 
-1. the base model is fitted (chi-square, the error budget's weights; from the truth's
+1. the base model is fitted (chi-square, the random error's weights; from the truth's
    own values, by the default global strategy and from the base fits to the noisy data,
-   the best kept) to the *noiseless*
-   responses with the effect, per session (jointly over the sessions for softening, which
-   diagnose fits jointly);
+   the best kept) to the *noiseless*, sharp responses with the effect (what diagnose
+   judges once the window's blurring is taken out, ``seatfit.fit.budget``), per
+   session (jointly over the sessions for softening, which diagnose fits jointly);
 2. what is left is the effect's footprint after absorption: its chi-square
    ``chi2_bias = sum |H_effect - H_base fit|^2 / sigma^2`` and its size by diagnose's
    own measure of an effect that matters (``seatfit.diagnose.judge.band_size``: the
