@@ -24,8 +24,9 @@ peak, the baseline's blurring is not the candidate's.
 Measured on blurred estimates (the randomised diagnose benchmark, a vertical 7-DOF
 control on 9.3 s segments): widening the random error by the blurring's modulus instead
 (an earlier budget, sigma² = (e|H|)² + |b|²) brought chi-square/n to 1 but left the
-structure, and a 0.15 kg "attached mass" resonating at 3.4 Hz took ΔBIC -71 from it;
-with the blurring taken out the best candidate is at ΔBIC +5.8.
+structure, and a 0.13 kg "attached mass" resonating at 3.4 Hz took ΔBIC -71 from it;
+with the blurring taken out no candidate is significant (taken out once from the raw
+fit, without the refits, the best was at ΔBIC +5.8).
 
 An FRF read from a file (a quantity of kind ``frf``) was made by an estimator the config
 does not describe, and is judged as it is.
