@@ -158,13 +158,13 @@ def test_diagnose_twice_gives_the_same_answer(study):
 def test_the_baseline_refitted_to_the_estimate_without_its_own_blurring_reaches_the_floor(
         study):
     """A Welch estimate of lateral-3dof-B with a sharp apparent-mass peak (c1 = 300 N s/m,
-    960 averages, coherence 0.999, 0.125 Hz lines). Fitted to the estimate as it is, the
-    right model misses it by far more than its random error (chi-square/n > 1.5): the
-    window's blurring is no noise. Refitted to the estimate with its own blurring taken
-    out (``search.judged_reference``: the blurring at the baseline refitted so), the
-    residuals are at the random error: chi-square per real and imaginary part 1 within 3
-    of its standard deviations (lines correlated: N_eff), and c1 is within 3 % of the
-    truth."""
+    1920 averages, coherence 0.999, 0.125 Hz lines). Fitted to the estimate as it is, the
+    right model misses it by more than 4 standard deviations of chi-square/n (lines
+    correlated: N_eff): the window's blurring is no noise. Refitted to the estimate with
+    its own blurring taken out (``search.judged_reference``: the blurring at the baseline
+    refitted so), the residuals are at the random error: chi-square per real and
+    imaginary part at its expectation for p fitted parameters, 1 - p / N_eff, within 3
+    standard deviations, and c1 is within 3 % of the truth."""
     from seatfit.diagnose.search import judged_reference, refit
     from seatfit.fit.verdict import scaled_residuals
     from seatfit.stages.records import read_fits, read_spectra
@@ -172,7 +172,7 @@ def test_the_baseline_refitted_to_the_estimate_without_its_own_blurring_reaches_
     truth = {n: p.value for n, p in spec.parameters.items()} | {"c1": 300.0}
     model = build(spec)
     x, y = welch_record(lambda f: model.frf(f, truth, outputs=["apparent_mass"])
-                        ["apparent_mass"], 960 * NPERSEG // 2, 0.0316, np.random.default_rng(4))
+                        ["apparent_mass"], 1920 * NPERSEG // 2, 0.0316, np.random.default_rng(4))
     frf = estimate_frf(x, y, fs=FS_HZ, window="hann", nperseg=NPERSEG, noverlap=NPERSEG // 2,
                        detrend="constant", estimator="H1", units="kg").band(*BAND_HZ)
     path = write_study(study, {"name": "lateral-3dof-B"}, {"e1": {"am": frf}})
@@ -188,8 +188,9 @@ def test_the_baseline_refitted_to_the_estimate_without_its_own_blurring_reaches_
         assert r.size == n                          # real and imaginary parts
         return float(r @ r) / n
     as_is = refit(cfg, raw, model, {fit.unit: fit.values}, per="session", chi2=True)
-    assert mean_r2(as_is) > 1.5
+    assert mean_r2(as_is) > 1 + 4 * spread
     _, judged = judged_reference(cfg, raw, model, {fit.unit: fit.values}, per="session",
                                  seed=1)
-    assert abs(mean_r2(judged) - 1) < 3 * spread
+    expected = 1 - len(judged[0][0].names) / n_eff
+    assert abs(mean_r2(judged) - expected) < 3 * spread
     assert judged[0][1].params["c1"].value == pytest.approx(300.0, rel=0.03)

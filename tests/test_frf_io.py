@@ -165,8 +165,9 @@ def test_the_window_blurring_is_taken_out_of_an_estimate_not_of_an_imported_frf(
     fits = {f.unit: f.values for f in pipeline.read_fits(load_config(path).output).values()}
     for cfg_path, moves in ((path, True), (imported, False)):
         cfg = load_config(cfg_path)
-        spectra = pipeline.estimate(cfg_path)["store"] if not moves else cfg.output
-        spectra = pipeline.read_spectra(spectra)
+        if not moves:
+            pipeline.estimate(cfg_path)             # the CSV tables read into its store
+        spectra = pipeline.read_spectra(cfg.output)
         units = [(p, p.x0) for _, p in plan(cfg, spectra, model, per="session", starts=fits)]
         judged = without_blur(spectra, units, cfg)
         for problem, x in units:
