@@ -11,6 +11,7 @@ model and its chi-square fit (``reference``), the search's seed and band.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -20,8 +21,9 @@ from ..fit.metrics import SIGNIFICANT_DBIC
 from ..fit.plan import plan
 from ..fit.record import FitRecord
 from ..fit.runner import run_fit
+from ..fit.verdict import FLOOR_SIGMAS
 from ..models.mechanism import build
-from .judge import at_floor, implausible, reached
+from .judge import AMBIGUOUS_DBIC, at_floor, implausible, reached
 from .search import (Candidate, added_means, better_reference, clipped_start,
                      judged_reference, score_fits, SEARCH_OBJECTIVE, SEARCH_OPTIONS)
 from .shared import fit_shared, fixed_cfg, worth_sharing
@@ -40,7 +42,8 @@ def globally(ctx, cands: list[Candidate]) -> None:
     another basin: a loss factor fitted locally gained ΔBIC -78 where its global fit
     reaches the noise floor in every session, and a mass at the base (-224, above the
     floor) was named instead. A candidate that explains the data to the noise floor
-    leaves nothing for another to gain but parameters, so the search stops there."""
+    leaves nothing for another to gain but parameters, so the search stops there; and a
+    refit is abandoned as soon as it cannot matter (:func:`global_refit`'s ``bar``)."""
     tried: set[int] = set()
     effects: set[str] = set()
     for _ in range(GLOBAL):
@@ -59,13 +62,24 @@ def globally(ctx, cands: list[Candidate]) -> None:
         cand = todo[0]
         tried.add(id(cand))
         effects.add(cand.name)
-        global_refit(ctx, cand)
+        best = plausible[0].delta_bic if plausible else math.inf
+        global_refit(ctx, cand, bar=min(cand.delta_bic, best + AMBIGUOUS_DBIC))
 
 
-def global_refit(ctx, cand: Candidate) -> None:
+def global_refit(ctx, cand: Candidate, bar: float = math.inf) -> None:
     """A candidate's units not at their noise floor refitted by the default strategy
-    (own parameters, from their current values), each kept where preferred; rescored,
-    and shared again where that could pay (:func:`share`)."""
+    (own parameters, a shared candidate's shared ones too, from their current values),
+    each kept where preferred; rescored per session and shared again where that could
+    pay (:func:`share`), and kept if its ΔBIC fell.
+
+    The refit matters only if it can bring the candidate's ΔBIC under ``bar`` (its own,
+    or within AMBIGUOUS_DBIC of the best plausible candidate: a rival that ends above it
+    changes neither the top suggestion nor its rivals). After each unit the lowest ΔBIC
+    still reachable is bounded (:func:`reachable`: the units left at the bottom of their
+    floor's range) and the refit abandoned, the candidate as it was, once that bound is
+    not under ``bar``. On the sample lateral study the top (shared, one session of six
+    at chi²/ν 1.46, 3.3 sd above its floor) was refitted in every session and three
+    rivals 1 700-2 700 BIC behind it too: 80 s of the diagnosis's 150, for nothing."""
     model_c = build(apply_effects(ctx.spec, [cand.effect]))
     per = "joint" if cand.joint else ctx.per
     current = {f.unit: f for _, f in cand.pairs}
@@ -75,21 +89,41 @@ def global_refit(ctx, cand: Candidate) -> None:
                                              starts=starts, objective=SEARCH_OBJECTIVE,
                                              weights="inverse_variance")):
         old = current[unit]
-        if reached(old) and not cand.shared:
+        if reached(old):
             pairs.append((problem, old))
             continue
         rng = np.random.default_rng(np.random.SeedSequence(ctx.seed, spawn_key=(17, i)))
         new = run_fit(problem, optimizer=DEFAULT_OPTIMIZER, options={}, seed=ctx.seed,
                       rng=rng, unit=unit)
-        keep = cand.shared or preferred(ctx, cand, new, old)
-        pairs.append((problem, new if keep else old))
-    s = score_fits(pairs)
+        pairs.append((problem, new if preferred(ctx, cand, new, old) else old))
+        if i + 1 < len(current) and not reachable(ctx, cand, pairs) < bar:
+            return
+    if all(f is current[f.unit] for _, f in pairs):
+        return                              # no unit moved
     reference = ctx.joint_ref if cand.joint else ctx.reference
-    delta = s.bic - reference.bic
-    if delta < cand.delta_bic:
-        cand.pairs, cand.shared, cand.delta_bic = pairs, {}, delta
-        cand.params = added_means(ctx.model, model_c, pairs)
-        share(ctx, cand, SIGNIFICANT_DBIC)
+    trial = replace(cand, pairs=pairs, shared={},
+                    delta_bic=score_fits(pairs).bic - reference.bic,
+                    params=added_means(ctx.model, model_c, pairs))
+    share(ctx, trial, SIGNIFICANT_DBIC)
+    if trial.delta_bic < cand.delta_bic:
+        cand.pairs, cand.shared = trial.pairs, trial.shared
+        cand.delta_bic, cand.params = trial.delta_bic, trial.params
+
+
+def reachable(ctx, cand: Candidate, pairs: list) -> float:
+    """The lowest ΔBIC a candidate can reach with its fits ``pairs`` of some units
+    ([(problem, FitRecord)]) and any fit of the others (a lower bound): each unit left
+    at the bottom of its noise floor's range, chi²/ν = 1 - FLOOR_SIGMAS sd
+    (``fit.verdict.noise_floor``), with no more parameters than the baseline's."""
+    reference = ctx.joint_pairs if cand.joint else ctx.reference_pairs
+    ref = ctx.joint_ref if cand.joint else ctx.reference
+    ssr = score_fits(pairs).ssr
+    done = {f.unit for _, f in pairs}
+    for pair in (pair for pair in reference if pair[1].unit not in done):
+        s = score_fits([pair])
+        n_eff = s.n if math.isnan(s.n_eff) else s.n_eff
+        ssr += max(s.n - s.p - FLOOR_SIGMAS * math.sqrt(2.0 / n_eff) * s.n, 0.0)
+    return replace(ref, ssr=ssr).bic - ref.bic
 
 
 def rebase(ctx, cands: list[Candidate]) -> None:
