@@ -33,12 +33,12 @@ def main():
         t_fit = time.perf_counter() - t0
         calls = []
         original = runner.run_fit
-        from seatfit.diagnose import baseline, run, search, shared
+        from seatfit.diagnose import baseline, refine, run, search, shared
 
         def counted(*args, **kwargs):
             calls.append(1)
             return original(*args, **kwargs)
-        for module in (baseline, run, search, shared):    # every module that fits
+        for module in (baseline, refine, run, search, shared):    # every module that fits
             module.run_fit = counted
         t0 = time.perf_counter()
         out = pipeline.diagnose(config)

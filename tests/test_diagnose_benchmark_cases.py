@@ -11,17 +11,20 @@ effect (benchmarks/diagnose_problems.py), which diagnose never sees:
   range (2.7e5: "a 1 mm stretch halves the catalog stiffness"): it sat on that bound,
   implausible, and nothing was named.
 
-Studies 3 and 4 are drawn as the benchmark drew them then (``welch=False``: the model's
-own responses on 8 s lines, before its estimates carried the window's blurring). Drawn
-blurred, every session of study 3 reaches its floor, so its defect cannot show. Diagnose
-takes out of these sharp estimates a blurring they do not have (the baseline's, a few
-random errors at the peaks); study 3's checks hold through it. Study 4 is a known miss
-again since the blurring is taken out (``xfail``, strict: it reports when it passes):
-drawn sharp or blurred, an attached mass at the base is named (drawn blurred, the
-earlier widened budget named the loss factor at k3). Study 11 is drawn blurred, as a
-lab's estimate is: its kn comes out 21 % high (20.5 % under the widened budget, within
-15 % on the sharp draw), so what is checked is the defect: a kn beyond the default range
-found, and not held at a bound.
+Study 3 is drawn as the benchmark drew it then (``welch=False``: the model's own
+responses on 8 s lines, before its estimates carried the window's blurring). Drawn
+blurred, every session reaches its floor, so its defect cannot show. Diagnose takes out
+of these sharp estimates a blurring they do not have (the baseline's, a few random
+errors at the peaks); its checks hold through it. Study 4 is drawn blurred, as a lab's
+estimate is, and is a known miss since the blurring is taken out (``xfail``, strict: it
+reports when it passes): its baseline collapsed m3 (0.12 kg on 8 N/m, truth 8.9 kg on
+10 900 N/m), the loss factor's local fits stay at eta = 0 from it (ΔBIC +20), above the
+bar, and a heavily damped mass at the base, three parameters shared, reaches the floor
+and is named; the loss factor's global fit reaches the floor at ΔBIC -272 (eta 0.097 to
+0.108 against 0.111) but is never tried (the earlier widened budget named the loss
+factor at k3). Study 11 is drawn blurred: its kn comes out 21 % high (20.5 % under the
+widened budget, within 15 % on the sharp draw), so what is checked is the defect: a kn
+beyond the default range found, and not held at a bound.
 
 A file of its own: the suite's workers take a file each.
 """
@@ -60,9 +63,9 @@ def test_a_control_with_one_session_in_another_basin_gets_no_suggestion(tmp_path
 @pytest.mark.xfail(strict=True, reason="a known miss since the window's blurring is taken "
                    "out (not widened by): the loss factor's local fit stays above the "
                    "fixed bar, so no global refit tries it, and a shared attached mass at "
-                   "the base is named; drawn blurred it is missed under both budgets")
+                   "the base reaches the floor and is named")
 def test_a_loss_factor_held_in_another_basin_is_found_by_the_global_refit(tmp_path):
-    study, _, out = _diagnose(4, tmp_path, welch=False)
+    study, _, out = _diagnose(4, tmp_path)
     assert study.effect["effect"] == "hysteretic_damping" and study.effect["at"] == "k1"
     top = next(s for s in out["suggestions"] if s["significant"])
     assert (top["effect"], top["at"]) == ("hysteretic_damping", "k1")
