@@ -128,6 +128,15 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
         for cand in local:
             if cand.name == top.name and all(cand is not t for t in tops):
                 _transfer(ctx, top, cand)
+    # which place is the question the best effect's suggestion answers: its other places
+    # explored too (a neighbour's values start a place badly where the baseline
+    # degenerated there: fore-aft study 22, a 12.5 N/m link at m3 that the baseline
+    # mimicked with m3 at its 40 kg bound on 12 N/m, stayed at ΔBIC +39 from the link at
+    # m2's values; explored it reached -97.6, against m2's -95.2)
+    best = min(local, key=lambda c: c.delta_bic, default=None)
+    for cand in local:
+        if best is not None and cand.name == best.name and all(cand is not t for t in tops):
+            _search(ctx, cand, explore=True, wide=False)
     # best first: a candidate that even shared could not come within AMBIGUOUS_DBIC of
     # the best plausible one so far can change neither the top suggestion nor its rivals
     best = math.inf
