@@ -163,6 +163,15 @@ def mark_dominated(cands: list[Candidate]) -> None:
             c.dominated = f"{best.name} at {best.at} fits better (ΔBIC {gap:+.1f})"
 
 
+def degenerate(fits) -> bool:
+    """Whether a baseline's structure degenerated in some unit (``fits``: FitRecords): a
+    mass or a stiffness on a bound of its range (``metrics.at_bound``), a body vanished
+    or run to its limit to mimic what the model lacks (a 40 kg m3 on a 12 N/m spring for
+    a 12.5 N/m link to ground)."""
+    return any(e.vary and e.at_bound and e.units in ("kg", "N/m")
+               for f in fits for e in f.params.values())
+
+
 def at_floor(cand: Candidate) -> bool:
     """Whether every unit's chi-square fit of a candidate reaches its noise floor."""
     return all(reached(f) for _, f in cand.pairs)

@@ -36,8 +36,8 @@ from .calibrate import calibrate
 from .holdout import HoldOut
 from .result import Diagnosis
 from .baseline import baseline_per, converged_baseline, from_siblings, identifiability
-from .judge import (AMBIGUOUS_DBIC, ambiguity, effect_size, implausible, mark_dominated,
-                    significant)
+from .judge import (AMBIGUOUS_DBIC, ambiguity, degenerate, effect_size, implausible,
+                    mark_dominated, significant)
 from .refine import globally, implausible_fit, own_blur, preferred, rebase, share
 from .residuals import find_failures
 from .shared import fixed_cfg
@@ -128,15 +128,17 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
         for cand in local:
             if cand.name == top.name and all(cand is not t for t in tops):
                 _transfer(ctx, top, cand)
-    # which place is the question the best effect's suggestion answers: its other places
-    # explored too (a neighbour's values start a place badly where the baseline
-    # degenerated there: fore-aft study 22, a 12.5 N/m link at m3 that the baseline
-    # mimicked with m3 at its 40 kg bound on 12 N/m, stayed at ΔBIC +39 from the link at
-    # m2's values; explored it reached -97.6, against m2's -95.2)
-    best = min(local, key=lambda c: c.delta_bic, default=None)
-    for cand in local:
-        if best is not None and cand.name == best.name and all(cand is not t for t in tops):
-            _search(ctx, cand, explore=True, wide=False)
+    # where the baseline degenerated, which place is the question the best effect's
+    # suggestion answers: its other places explored too, not started from a neighbour's
+    # values (fore-aft study 22: a 12.5 N/m link at m3 that the baseline mimicked with m3
+    # at its 40 kg bound on 12 N/m stayed at ΔBIC +39 from the link at m2's values;
+    # explored it reached -97.6, against m2's -95.2). A healthy baseline's places are
+    # started well by a neighbour (a vertical 7-DOF link: 13 more places, 240 s more)
+    if degenerate(f for _, f in ctx.reference_pairs):
+        best = min(local, key=lambda c: c.delta_bic)
+        for cand in local:
+            if cand.name == best.name and all(cand is not t for t in tops):
+                _search(ctx, cand, explore=True, wide=False)
     # best first: a candidate that even shared could not come within AMBIGUOUS_DBIC of
     # the best plausible one so far can change neither the top suggestion nor its rivals
     best = math.inf
