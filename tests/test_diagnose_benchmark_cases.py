@@ -7,6 +7,9 @@ effect (benchmarks/diagnose_problems.py), which diagnose never sees:
 - study 4, a loss factor at k1 that the local search fitted at ΔBIC -78 from the
   baseline's optimum while its global fit reaches the noise floor: a mass at the base
   (ΔBIC -224, above the floor) was named;
+- study 22, a 12.5 N/m link from m3 to ground that the baseline mimicked with m3 at its
+  40 kg bound on a 12 N/m spring in two sessions: from the link at m2's values the link
+  at m3 stayed above ΔBIC -29 and the link was named at m2;
 - study 11, a softening of k3 whose kn (4.9e5 N/m²) lay above the effect's default
   range (2.7e5: "a 1 mm stretch halves the catalog stiffness"): it sat on that bound,
   implausible, and nothing was named.
@@ -70,6 +73,16 @@ def test_a_loss_factor_held_in_another_basin_is_found_by_the_global_refit(tmp_pa
     top = next(s for s in out["suggestions"] if s["significant"])
     assert (top["effect"], top["at"]) == ("hysteretic_damping", "k1")
     assert top["params"]["eta_k1"] == pytest.approx(study.effect["eta"], rel=0.15)
+
+
+def test_a_link_that_a_degenerate_baseline_mimicked_is_named_at_its_own_body(tmp_path):
+    study, fits, out = _diagnose(22, tmp_path)
+    assert (study.effect["effect"], study.effect["at"]) == ("link", "m3")
+    at_bound = {n for f in fits for n, e in f["params"].items() if e["at_bound"]}
+    assert "m3" in at_bound                           # the defect's condition holds
+    top = next(s for s in out["suggestions"] if s["significant"])
+    assert (top["effect"], top["at"]) == ("link", "m3")
+    assert top["params"]["k_l_m3"] == pytest.approx(study.effect["k"], rel=0.15)
 
 
 def test_a_softening_beyond_the_default_range_is_found(tmp_path):
