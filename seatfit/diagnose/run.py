@@ -132,12 +132,13 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     # suggestion answers: its other places explored too, not started from a neighbour's
     # values (fore-aft study 22: a 12.5 N/m link at m3 that the baseline mimicked with m3
     # at its 40 kg bound on 12 N/m stayed at ΔBIC +39 from the link at m2's values;
-    # explored it reached -97.6, against m2's -95.2). A healthy baseline's places are
-    # started well by a neighbour (a vertical 7-DOF link: 13 more places, 240 s more)
-    if degenerate(f for _, f in ctx.reference_pairs):
-        best = min(local, key=lambda c: c.delta_bic)
+    # explored it reached -97.6, against m2's -95.2). Not on a healthy baseline: on a
+    # vertical 7-DOF study's (a link at the trunk) the 13 other link places took 236 s
+    # more, three processes on the 2 cores, and changed nothing
+    if local and degenerate(f for _, f in ctx.reference_pairs):
+        leader = min(local, key=lambda c: c.delta_bic)
         for cand in local:
-            if cand.name == best.name and all(cand is not t for t in tops):
+            if cand.name == leader.name and all(cand is not t for t in tops):
                 _search(ctx, cand, explore=True, wide=False)
     # best first: a candidate that even shared could not come within AMBIGUOUS_DBIC of
     # the best plausible one so far can change neither the top suggestion nor its rivals
