@@ -23,8 +23,8 @@ estimate is, and is a known miss since the blurring is taken out (``xfail``, str
 reports when it passes): its baseline collapsed m3 (0.12 kg on 8 N/m, truth 8.9 kg on
 10 900 N/m), the loss factor's local fits stay at eta = 0 from it (ΔBIC +20), above the
 bar, and a heavily damped mass at the base, three parameters shared, reaches the floor
-and is named; the loss factor's global fit reaches the floor at ΔBIC -272 (eta 0.097 to
-0.108 against 0.111) but is never tried (the earlier widened budget named the loss
+and is named; the loss factor's global fit reaches the floor (ΔBIC -272 in the search,
+-175 as it would be named; eta 0.097 to 0.108 against 0.111) but is never tried (the earlier widened budget named the loss
 factor at k3). Study 11 is drawn blurred: its kn comes out 21 % high (20.5 % under the
 widened budget, within 15 % on the sharp draw), so what is checked is the defect: a kn
 beyond the default range found, and not held at a bound.
