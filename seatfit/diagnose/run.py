@@ -125,9 +125,8 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     for i, cand in enumerate(tops):             # (to_explore keeps the best EXPLORE first)
         _search(ctx, cand, explore=True, wide=i < EXPLORE)
     for top in tops:
-        for cand in local:
-            if cand.name == top.name and all(cand is not t for t in tops):
-                _transfer(ctx, top, cand)
+        for cand in _other_places(local, tops, top.name):
+            _transfer(ctx, top, cand)
     # where the baseline degenerated, which place is the question the best effect's
     # suggestion answers: its other places explored too, not started from a neighbour's
     # values (fore-aft study 22: a 12.5 N/m link at m3 that the baseline mimicked with m3
@@ -137,9 +136,8 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     # more, three processes on the 2 cores, and changed nothing
     if local and degenerate(f for _, f in ctx.reference_pairs):
         leader = min(local, key=lambda c: c.delta_bic)
-        for cand in local:
-            if cand.name == leader.name and all(cand is not t for t in tops):
-                _search(ctx, cand, explore=True, wide=False)
+        for cand in _other_places(local, tops, leader.name):
+            _search(ctx, cand, explore=True, wide=False)
     # best first: a candidate that even shared could not come within AMBIGUOUS_DBIC of
     # the best plausible one so far can change neither the top suggestion nor its rivals
     best = math.inf
@@ -179,6 +177,11 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     return Diagnosis(base_fit.objective, float(sum(f.value for f in baseline)), failures,
                      stiffness_trends, identifiability(baseline), ranked, new_fits, refits,
                      calibration)
+
+
+def _other_places(local: list[Candidate], explored: list[Candidate], name: str) -> list:
+    """The candidates of effect ``name`` in ``local`` (in its order) not ``explored``."""
+    return [c for c in local if c.name == name and all(c is not t for t in explored)]
 
 
 def _transfer(ctx: _Context, top: Candidate, cand: Candidate) -> None:
