@@ -181,6 +181,9 @@ def run_one(study: DiagnoseStudy) -> dict:
             "candidates": len(out["suggestions"]), "baseline_at_floor": f"{floor}/{len(fits)}",
             "identifiable": seen["identifiable"], "chi2_bias": seen["chi2_bias"],
             "size_sigma": seen["size_sigma"], "shared": bool(top and top.get("shared")),
+            # the baseline's chi-square fits that degenerated, refitted over the box (and kept)
+            "degenerate": [f"{d['unit']}{'' if d['kept'] else ' (not kept)'}"
+                           for d in out["baseline"].get("degenerate", [])],
             "fit_s": t_fit, "wall_s": wall}
 
 
@@ -300,6 +303,11 @@ def print_summary(rows: list[dict], kinds=None) -> None:
         alarms = [r for r in controls if r["found_kind"] != "none"]
         print(f"controls: {len(alarms)} of {len(controls)} with a significant suggestion "
               f"(false alarms: {', '.join(r['found'] for r in alarms) or 'none'})")
+    degenerate = [r for r in rows if r.get("degenerate")]
+    if degenerate:
+        print(f"degenerate baselines refitted over the box: {len(degenerate)} of {len(rows)} "
+              f"(studies {', '.join(str(r['index']) for r in degenerate)}), right in "
+              f"{sum(r['right'] for r in degenerate)}")
     walls = sorted(r["wall_s"] for r in rows)
     fits = sorted(r["fit_s"] for r in rows)
     print(f"time per study (fit + diagnose): median {walls[len(walls) // 2]:.0f} s, "
@@ -346,7 +354,8 @@ def main(argv=None) -> None:
         print(f"{i:3d}  hidden {row['hidden']:<28} change {100 * row['change']:4.1f} %  "
               f"baseline at floor {row['baseline_at_floor']}  "
               f"{'identifiable' if row['identifiable'] else 'absorbed':<12}  found {row['found']:<28} "
-              f"{'right' if row['right'] else 'WRONG'}{link}{key}  {row['wall_s']:.0f} s",
+              f"{'right' if row['right'] else 'WRONG'}{link}{key}  {row['wall_s']:.0f} s"
+              + (f"  degenerate: {', '.join(row['degenerate'])}" if row["degenerate"] else ""),
               flush=True)
         if args.out:
             args.out.write_text(json.dumps(rows, indent=1))

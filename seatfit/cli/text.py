@@ -139,6 +139,15 @@ def diagnosis(out: dict, notes: dict) -> str:
         lines += [f"      {r['unit']}: {_g(r['before'], 6)} ({r['optimizer']}) -> "
                   f"{_g(r['after'], 6)} ({r.get('how', 'the default strategy')})"
                   for r in b["refits"]]
+    if b.get("degenerate"):
+        lines.append("    its chi-square fit degenerated (a body vanished or at its limit, as "
+                     "if to mimic what the model lacks); refitted over the whole box:")
+        lines += [f"      {d['unit']}: {', '.join(d['at_bound'])} on a bound; chi-square "
+                  f"{_g(d['before'], 6)} -> {_g(d['after'], 6)}, "
+                  + ("kept" if d["kept"] else "not lower, not kept")
+                  + (f" ({', '.join(d['still_at_bound'])} still on a bound)"
+                     if d["still_at_bound"] else "")
+                  for d in b["degenerate"]]
     lines.append("[[Failures]]")
     if out["failures"]:
         rows = [("session", "quantity", "band (Hz)", "kind", "max sigma")]

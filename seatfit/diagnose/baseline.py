@@ -3,9 +3,10 @@
 A missing effect is judged against the best fit of the baseline model, so a baseline
 that stopped early or in another basin is refitted first: by the default strategy where
 it was made otherwise (:func:`converged_baseline`), and each unit above its noise floor
-from the optima of the units that fit better (:func:`from_siblings`). ``baseline_per``
-tells how the run's units were formed; ``identifiability`` lists parameters at a bound
-and strong correlations.
+from the optima of the units that fit better (:func:`from_siblings`); its chi-square
+fit, where a body degenerated, once more over the whole box (:func:`judged_baseline`).
+``baseline_per`` tells how the run's units were formed; ``identifiability`` lists
+parameters at a bound and strong correlations.
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ from ..config import DEFAULT_OPTIMIZER
 from ..fit.plan import plan
 from ..fit.record import FitRecord
 from ..fit.runner import run_fit
+from .judge import degenerated
+from .search import judged_reference, SEARCH_OBJECTIVE
 
 
 def baseline_per(fits: list[FitRecord]) -> str:
@@ -105,3 +108,52 @@ def from_siblings(cfg, spectra, model, baseline: list[FitRecord], per: str, seed
                            "optimizer": old.optimizer, "how": how})
         out.append(best)
     return out, refits
+
+
+def judged_baseline(cfg, raw: dict, model, fitted: dict[str, dict], *, per: str, seed: int
+                    ) -> tuple[dict, list, list[dict]]:
+    """(the judged spectra, the baseline's chi-square fit on them: [(problem, fit)], the
+    notes of :func:`undegenerated`): as :func:`.search.judged_reference` (the window's
+    blurring of the baseline taken out, the baseline refitted there), each degenerate
+    unit refitted over the whole box, and the estimates then judged again at the fits
+    kept (the other units from ``fitted`` as before, to the same bits)."""
+    spectra, ref = judged_reference(cfg, raw, model, fitted, per=per, seed=seed)
+    ref, notes = undegenerated(cfg, spectra, model, ref, per=per, seed=seed)
+    kept = {n["unit"] for n in notes if n["kept"]}
+    if kept:
+        better = {**fitted, **{f.unit: f.values for _, f in ref if f.unit in kept}}
+        spectra, ref = judged_reference(cfg, raw, model, better, per=per, seed=seed)
+    return spectra, ref, notes
+
+
+def undegenerated(cfg, spectra, model, ref: list, *, per: str, seed: int
+                  ) -> tuple[list, list[dict]]:
+    """A chi-square fit of the baseline ``ref`` ([(problem, fit)] per unit) with each unit
+    that degenerated (``judge.degenerated``: a mass or a stiffness on a bound, a body
+    vanished or run to its limit) refitted by the default global strategy and kept where
+    its chi-square is lower: (the fits, [{unit, at_bound, before, after, kept,
+    still_at_bound}]).
+
+    A degenerate fit is a local optimum that the local refits found from the study's own
+    fit, and every candidate is searched from it. Fore-aft study 4's (a loss factor at k1
+    hidden; k3 on its bound, m3 0.1-0.6 kg against the truth's 8.9 kg on 10 900 N/m)
+    held the loss factor at η = 0 in every local fit (ΔBIC +20), and a heavily damped
+    mass at the base was named; refitted over the box (m3 1.4-1.6 kg, chi-square 8-15 %
+    lower), the loss factor at k1 is named (η 0.104 against 0.111)."""
+    units = dict(plan(cfg, spectra, model, per=per, starts={f.unit: f.values for _, f in ref},
+                      objective=SEARCH_OBJECTIVE, weights="inverse_variance"))
+    out, notes = [], []
+    for i, (problem, old) in enumerate(ref):
+        names = degenerated(old)
+        if not names:
+            out.append((problem, old))
+            continue
+        rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(29, i)))
+        new = run_fit(units[old.unit], optimizer=DEFAULT_OPTIMIZER, options={}, seed=seed,
+                      rng=rng, unit=old.unit)
+        kept = new.value < old.value
+        notes.append({"unit": old.unit, "at_bound": names, "before": old.value,
+                      "after": new.value, "kept": kept,
+                      "still_at_bound": degenerated(new) if kept else names})
+        out.append((units[old.unit], new) if kept else (problem, old))
+    return out, notes

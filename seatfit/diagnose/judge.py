@@ -164,13 +164,18 @@ def mark_dominated(cands: list[Candidate]) -> None:
 
 
 def degenerate(fits) -> bool:
-    """Whether a baseline's structure degenerated in some unit (``fits``: FitRecords): a
-    mass (kg) or a translational stiffness (N/m) on a bound of its range
-    (``metrics.at_bound``), a body vanished or run to its limit to mimic what the model
+    """Whether a baseline's structure degenerated in some unit (``fits``: FitRecords):
+    :func:`degenerated` names a parameter of one of them."""
+    return any(degenerated(f) for f in fits)
+
+
+def degenerated(fit) -> list[str]:
+    """A fit's masses (kg) and translational stiffnesses (N/m) on a bound of their range
+    (``metrics.at_bound``): a body vanished or run to its limit to mimic what the model
     lacks (a 40 kg m3 on a 12 N/m spring for a 12.5 N/m link to ground). Dampers at 0
     are a null, not a degeneration; rotational springs (N m/rad) are not looked at."""
-    return any(e.vary and e.at_bound and e.units in ("kg", "N/m")
-               for f in fits for e in f.params.values())
+    return [n for n, e in fit.params.items()
+            if e.vary and e.at_bound and e.units in ("kg", "N/m")]
 
 
 def at_floor(cand: Candidate) -> bool:

@@ -24,6 +24,7 @@ class Diagnosis:
     new_fits: list[FitRecord] = field(default_factory=list)
     refits: list[dict] = field(default_factory=list)   # units whose baseline was improved
     calibration: Calibration | None = None             # the bootstrap's threshold
+    degenerate: list[dict] = field(default_factory=list)  # baseline.judged_baseline's
 
     @property
     def baseline_note(self) -> str | None:
@@ -40,7 +41,8 @@ class Diagnosis:
     def as_json(self) -> dict:
         return {
             "baseline": {"objective": self.objective, "value": self.baseline_value,
-                         "refits": self.refits, "note": self.baseline_note},
+                         "refits": self.refits, "note": self.baseline_note,
+                         "degenerate": self.degenerate},
             "failures": [f.as_json() for f in self.failures],
             "suggestions": [{
                 "effect": c.name, "at": c.at, "to": c.effect.get("to"),

@@ -5,9 +5,10 @@ Stage code: config, spectra and the baseline FitRecords in, a `result.Diagnosis`
 
 Candidates are searched and scored by chi-square: complex residuals in units of the
 random error, against the estimates with the window's blurring of the baseline model
-taken out (``fit.budget``; the baseline refitted to them, ``search.judged_reference``),
-also for a study whose objective compares moduli (``search.SEARCH_OBJECTIVE``). So the
-baseline and candidates are compared on the same footing, and after the search the
+taken out (``fit.budget``; the baseline refitted to them, ``search.judged_reference``,
+and over the whole box where it degenerated, ``baseline.judged_baseline``), also for a
+study whose objective compares moduli (``search.SEARCH_OBJECTIVE``). So the baseline and
+candidates are compared on the same footing, and after the search the
 baseline is refitted again from every candidate's own base values
 (:func:`.refine.rebase`: a ΔBIC is measured from the lowest baseline reachable, not from
 one that stopped short), and each candidate under the bar is judged against its own
@@ -35,7 +36,8 @@ from ..spectral.reference import response_kind
 from .calibrate import calibrate
 from .holdout import HoldOut
 from .result import Diagnosis
-from .baseline import baseline_per, converged_baseline, from_siblings, identifiability
+from .baseline import (baseline_per, converged_baseline, from_siblings, identifiability,
+                       judged_baseline, undegenerated)
 from .judge import (AMBIGUOUS_DBIC, ambiguity, degenerate, effect_size, implausible,
                     mark_dominated, significant)
 from .refine import globally, implausible_fit, own_blur, preferred, rebase, share
@@ -46,7 +48,7 @@ from ..config import DEFAULT_OPTIMIZER
 from .candidates import (candidates, config_entry, softening_guess, softening_kn_max,
                          softening_starts, trends, variants)
 from .search import (Candidate, Score, added_means, best_start, clipped_start, fit_values,
-                     judged_reference, mean_values, refit, score_fits, study_value, to_explore,
+                     mean_values, refit, score_fits, study_value, to_explore,
                      SEARCH_OBJECTIVE, SEARCH_OPTIONS)
 
 EXPLORE = 2      # candidates explored with the global strategy where no start is
@@ -76,6 +78,7 @@ class _Context:
     joint_pairs: list | None = None
     joint_value: float | None = None  # the joint baseline's value by the study's objective
     chi2_values: dict = field(default_factory=dict)  # joint? -> that at the chi-square fits
+    degenerate: list = field(default_factory=list)   # baseline.undegenerated's notes
 
 
 def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
@@ -93,8 +96,8 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
     # judged against what the estimator makes of the baseline: its blurring by the
     # window taken out of the estimates (fit.budget), at the baseline refitted to them
     raw = spectra
-    spectra, ref = judged_reference(cfg, raw, model, {u: f.values for u, f in by_unit.items()},
-                                    per=per, seed=seed)
+    spectra, ref, degenerate_notes = judged_baseline(
+        cfg, raw, model, {u: f.values for u, f in by_unit.items()}, per=per, seed=seed)
     ref_fits = {f.unit: f for _, f in ref}
     units = plan(cfg, spectra, model, per=per)
     failures = []
@@ -107,6 +110,7 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
                    (float(freqs.min()), float(freqs.max())), failures, base_fit.effects,
                    mean_values(baseline), baseline)
     ctx.reference, ctx.reference_fits, ctx.reference_pairs = score_fits(ref), ref_fits, ref
+    ctx.degenerate = degenerate_notes
     stiffness_trends = trends(baseline, cfg.sessions) if per in ("session", "mean") else {}
     kinds = {q.name: response_kind(q) for q in cfg.estimate.quantities}
     outputs = {m.quantity: m.output for m in units[0][1].measured}
@@ -176,7 +180,7 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
         new_fits = baseline + new_fits
     return Diagnosis(base_fit.objective, float(sum(f.value for f in baseline)), failures,
                      stiffness_trends, identifiability(baseline), ranked, new_fits, refits,
-                     calibration)
+                     calibration, ctx.degenerate)
 
 
 def _other_places(local: list[Candidate], explored: list[Candidate], name: str) -> list:
@@ -209,6 +213,9 @@ def _search(ctx: _Context, cand: Candidate, explore: bool, wide: bool = True) ->
         if ctx.joint_ref is None:
             ref = refit(ctx.cfg, ctx.spectra, ctx.model, {"*": ctx.base_start}, per="joint",
                         seed=ctx.seed, chi2=True)
+            ref, notes = undegenerated(ctx.cfg, ctx.spectra, ctx.model, ref, per="joint",
+                                       seed=ctx.seed)
+            ctx.degenerate += notes
             ctx.joint_ref, ctx.joint_pairs = score_fits(ref), ref
             (_, polished), = refit(ctx.cfg, ctx.raw_spectra, ctx.model,
                                    {"*": ref[0][1].values},
