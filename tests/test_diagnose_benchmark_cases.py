@@ -19,13 +19,11 @@ responses on 8 s lines, before its estimates carried the window's blurring). Dra
 blurred, every session reaches its floor, so its defect cannot show. Diagnose takes out
 of these sharp estimates a blurring they do not have (the baseline's, a few random
 errors at the peaks); its checks hold through it. Study 4 is drawn blurred, as a lab's
-estimate is, and is a known miss since the blurring is taken out (``xfail``, strict: it
-reports when it passes): its baseline collapsed m3 (0.12 kg on 8 N/m, truth 8.9 kg on
-10 900 N/m), the loss factor's local fits stay at eta = 0 from it (ΔBIC +20), above the
-bar, and a heavily damped mass at the base, three parameters shared, reaches the floor
-and is named; the loss factor's global fit reaches the floor (ΔBIC -272 in the search,
--175 as it would be named; eta 0.097 to 0.108 against 0.111) but is never tried (the earlier widened budget named the loss
-factor at k3). Study 11 is drawn blurred: its kn comes out 21 % high (20.5 % under the
+estimate is: its baseline collapsed m3's spring (k3 on its bound; m3 0.1-0.6 kg on
+8-74 N/m, truth 8.9 kg on 10 900 N/m), the loss factor's local fits from it stay at
+eta = 0 (ΔBIC +20), and a heavily damped mass at the base, three parameters shared,
+reached the floor and was named, until the degenerate chi-square fit was refitted over
+the whole box first (``baseline.undegenerated``). Study 11 is drawn blurred: its kn comes out 21 % high (20.5 % under the
 widened budget, within 15 % on the sharp draw), so what is checked is the defect: a kn
 beyond the default range found, and not held at a bound.
 
@@ -63,13 +61,11 @@ def test_a_control_with_one_session_in_another_basin_gets_no_suggestion(tmp_path
     assert refit["after"] < 0.1 * refit["before"] and "optimum" in refit["how"]
 
 
-@pytest.mark.xfail(strict=True, reason="a known miss since the window's blurring is taken "
-                   "out (not widened by): the loss factor's local fit stays above the "
-                   "fixed bar, so no global refit tries it, and a shared attached mass at "
-                   "the base reaches the floor and is named")
-def test_a_loss_factor_held_in_another_basin_is_found_by_the_global_refit(tmp_path):
-    study, _, out = _diagnose(4, tmp_path)
+def test_a_loss_factor_that_a_degenerate_baseline_held_at_zero_is_named(tmp_path):
+    study, fits, out = _diagnose(4, tmp_path)
     assert study.effect["effect"] == "hysteretic_damping" and study.effect["at"] == "k1"
+    at_bound = {n for f in fits for n, e in f["params"].items() if e["at_bound"]}
+    assert "k3" in at_bound                           # the defect's condition holds
     top = next(s for s in out["suggestions"] if s["significant"])
     assert (top["effect"], top["at"]) == ("hysteretic_damping", "k1")
     assert top["params"]["eta_k1"] == pytest.approx(study.effect["eta"], rel=0.15)

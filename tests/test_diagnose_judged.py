@@ -194,3 +194,34 @@ def test_the_baseline_refitted_to_the_estimate_without_its_own_blurring_reaches_
     expected = 1 - len(judged[0][0].names) / n_eff
     assert abs(mean_r2(judged) - expected) < 3 * spread
     assert judged[0][1].params["c1"].value == pytest.approx(300.0, rel=0.03)
+
+
+def test_a_degenerate_chi_square_fit_is_refitted_over_the_box_to_the_truth(study):
+    """foreaft-C with a real third body (m3 8 kg on 8 000 N/m, 5 Hz; c3 150 N s/m, damping
+    ratio 0.3) in a Welch estimate of its apparent mass. A chi-square fit started with
+    that body collapsed (m3 and k3 at 0) stays degenerate, a local optimum: m3 on its
+    bound (1e-4 kg), its chi-square 300 times the refit's. ``baseline.undegenerated``
+    refits it over the whole box: kept (a lower chi-square), nothing left on a bound,
+    and m3, k3 within 10 % of the truth (measured: 4 %)."""
+    from seatfit.diagnose.baseline import undegenerated
+    from seatfit.diagnose.judge import degenerated
+    from seatfit.diagnose.search import refit
+    from seatfit.stages.records import read_spectra
+    spec = load_model("foreaft-C")
+    truth = {n: p.value for n, p in spec.parameters.items()} | {
+        "m3": 8.0, "k3": 8000.0, "c3": 150.0}
+    model = build(spec)
+    x, y = welch_record(lambda f: model.frf(f, truth, outputs=["apparent_mass"])
+                        ["apparent_mass"], 480 * NPERSEG // 2, 0.0316, np.random.default_rng(5))
+    frf = estimate_frf(x, y, fs=FS_HZ, window="hann", nperseg=NPERSEG, noverlap=NPERSEG // 2,
+                       detrend="constant", estimator="H1", units="kg").band(*BAND_HZ)
+    path = write_study(study, {"name": "foreaft-C"}, {"e1": {"am": frf}})
+    cfg = load_config(path)
+    raw = read_spectra(cfg.output)
+    local = refit(cfg, raw, model, {"e1": truth | {"m3": 0.0, "k3": 0.0}}, per="session",
+                  chi2=True)
+    assert degenerated(local[0][1])                   # the condition holds
+    ((_, fit),), (note,) = undegenerated(cfg, raw, model, local, per="session", seed=1)
+    assert note["kept"] and fit.value < local[0][1].value and not degenerated(fit)
+    assert fit.params["m3"].value == pytest.approx(8.0, rel=0.10)
+    assert fit.params["k3"].value == pytest.approx(8000.0, rel=0.10)
