@@ -236,6 +236,14 @@ def _search(ctx: _Context, cand: Candidate, explore: bool, wide: bool = True) ->
                       model_c, spec_c, cand.at, joint_base, sessions))]
         pairs = refit(ctx.cfg, ctx.spectra, model_c, {"*": best_start(ctx.cfg, ctx.spectra, model_c, starts)},
                       per="joint", seed=ctx.seed, chi2=True)
+        if score_fits(pairs).ssr > ctx.joint_ref.ssr:
+            # the candidate nests the joint baseline (kn = 0): it is never left worse than
+            # that, as from a start in the stored baseline's basin where the reference
+            # left a degenerate one (lateral study 0: softening at k1 at ΔBIC +142)
+            null = refit(ctx.cfg, ctx.spectra, model_c,
+                         {"*": {**joint_base, f"kn_{cand.at}": 0.0}}, per="joint",
+                         seed=ctx.seed, chi2=True)
+            pairs = min(pairs, null, key=lambda p: score_fits(p).ssr)
         reference, value_before = ctx.joint_ref, ctx.joint_value
     else:
         pairs = _best_of_variants(ctx, cand, model_c, explore, wide)
