@@ -123,7 +123,9 @@ def test_json_output_has_exactly_the_documented_shape(tmp_path, study_template):
     assert set(rung) == {"run", "model", "effects", "value", "parent_run", "suggested_by"}
     assert (rung["run"], rung["effects"], rung["parent_run"]) == ("fit-001", [], "")
     assert rung["value"] == pytest.approx(out["baseline"]["value"], rel=1e-12)
-    assert set(out["baseline"]) == {"objective", "value", "refits", "note"}
+    assert set(out["baseline"]) == {"objective", "value", "refits", "note", "degenerate"}
+    for d in out["baseline"]["degenerate"]:      # baseline.undegenerated's notes
+        assert set(d) == {"unit", "at_bound", "before", "after", "kept", "still_at_bound"}
     assert out["baseline"]["objective"] == "qe_complex"
     assert out["failures"] and out["suggestions"]
     for f in out["failures"]:
