@@ -191,17 +191,20 @@ def _other_places(local: list[Candidate], explored: list[Candidate], name: str) 
 def _transfer(ctx: _Context, top: Candidate, cand: Candidate) -> None:
     """Search ``cand`` (``top``'s effect at another place) again from ``top``'s fitted
     values: a first guess at the right place can land in a wrong basin, below the bar,
-    where the explored neighbour found the right resonance or stiffness. Each unit keeps
-    the better fit of the two (``_search``); its guesses revert where its BIC did not fall."""
+    where the explored neighbour found the right resonance or stiffness. The two searches
+    are compared whole, the better kept with its guesses: a guess sets its parameter's
+    range (a link's k up to 200 times it), so one unit's fit from the one cannot stand
+    beside another's from the other (a vertical 7-DOF study's link at the foot: k 11 400
+    N/m kept against a range up to 8 234 stopped the diagnosis)."""
     own = cand.effect           # (a free direction's guess only where it is free)
     fitted = {k: v for k, v in config_entry(top).items() if k not in
               ("effect", "at", "to", "direction", *(() if own.get("direction") == "free"
                                                     else ("angle_rad",)))}
-    cand.effect = {**own, **fitted}
-    before = cand.delta_bic
+    before = (cand.effect, cand.pairs, cand.delta_bic, cand.value_before, cand.params)
+    cand.effect, cand.pairs = {**own, **fitted}, []
     _search(ctx, cand, explore=False)
-    if not cand.delta_bic < before:
-        cand.effect = own
+    if not cand.delta_bic < before[2]:
+        cand.effect, cand.pairs, cand.delta_bic, cand.value_before, cand.params = before
 
 
 def _search(ctx: _Context, cand: Candidate, explore: bool, wide: bool = True) -> None:
