@@ -23,9 +23,10 @@ estimate is: its baseline collapsed m3's spring (k3 on its bound; m3 0.1-0.6 kg 
 8-74 N/m, truth 8.9 kg on 10 900 N/m), the loss factor's local fits from it stay at
 eta = 0 (ΔBIC +20), and a heavily damped mass at the base, three parameters shared,
 reached the floor and was named, until the degenerate chi-square fit was refitted over
-the whole box first (``baseline.undegenerated``). Study 11 is drawn blurred: its kn comes out 21 % high (20.5 % under the
-widened budget, within 15 % on the sharp draw), so what is checked is the defect: a kn
-beyond the default range found, and not held at a bound.
+the whole box first (``baseline.undegenerated``). Study 11 is drawn blurred: its kn
+comes out 21 % high (20.5 % under the widened budget, within 15 % on the sharp draw), so
+what is checked is the defect: a kn beyond the default range found, and not held at a
+bound.
 
 A file of its own: the suite's workers take a file each.
 """
