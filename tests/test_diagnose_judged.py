@@ -41,6 +41,16 @@ def welch_record(H_of, n_samples, noise_ratio, rng):
     return x, y + noise_ratio * n
 
 
+def welch_apparent_mass(model, params, averages, rng):
+    """The H1 Hann-window estimate of ``model``'s apparent mass at ``params`` from
+    ``averages`` half-overlapping segments of a ``welch_record`` (coherence 0.999), in
+    BAND_HZ."""
+    x, y = welch_record(lambda f: model.frf(f, params, outputs=["apparent_mass"])
+                        ["apparent_mass"], averages * NPERSEG // 2, 0.0316, rng)
+    return estimate_frf(x, y, fs=FS_HZ, window="hann", nperseg=NPERSEG, noverlap=NPERSEG // 2,
+                        detrend="constant", estimator="H1", units="kg").band(*BAND_HZ)
+
+
 def write_study(study, model_dict, frfs, fit_extra=None):
     """The study config and a store whose /spectra hold ``frfs`` ({session: {q: FRF}})."""
     path, config = study
@@ -69,10 +79,7 @@ def test_a_sharp_lightly_damped_control_estimated_by_welch_gives_no_suggestion(s
     params = {n: p.value for n, p in spec.parameters.items()}
     model = build(spec)
     rng = np.random.default_rng(20261221)
-    x, y = welch_record(lambda f: model.frf(f, params, outputs=["apparent_mass"])
-                        ["apparent_mass"], 480 * NPERSEG // 2, 0.0316, rng)
-    frf = estimate_frf(x, y, fs=FS_HZ, window="hann", nperseg=NPERSEG, noverlap=NPERSEG // 2,
-                       detrend="constant", estimator="H1", units="kg").band(*BAND_HZ)
+    frf = welch_apparent_mass(model, params, 480, rng)
     assert np.median(frf.random_error) < 0.002
     truth = model.frf(frf.freq_hz, params, outputs=["apparent_mass"])["apparent_mass"]
     z = np.abs(frf.H - truth) / (frf.random_error * np.abs(frf.H))
@@ -95,9 +102,7 @@ def test_the_window_bias_taken_out_leaves_the_truth_at_the_random_error_of_a_wel
 
     def H_of(f):
         return model.frf(f, params, outputs=["apparent_mass"])["apparent_mass"]
-    x, y = welch_record(H_of, 960 * NPERSEG // 2, 0.0316, np.random.default_rng(3))
-    frf = estimate_frf(x, y, fs=FS_HZ, window="hann", nperseg=NPERSEG, noverlap=NPERSEG // 2,
-                       detrend="constant", estimator="H1", units="kg").band(*BAND_HZ)
+    frf = welch_apparent_mass(model, params, 960, np.random.default_rng(3))
     truth = H_of(frf.freq_hz)
     dense, _ = dense_grid(frf.freq_hz, "hann")
     blur = expected_estimate(H_of(np.maximum(np.abs(dense), 1e-6)), frf.freq_hz.size,
@@ -171,10 +176,7 @@ def test_the_baseline_refitted_to_the_estimate_without_its_own_blurring_reaches_
     spec = load_model("lateral-3dof-B")
     truth = {n: p.value for n, p in spec.parameters.items()} | {"c1": 300.0}
     model = build(spec)
-    x, y = welch_record(lambda f: model.frf(f, truth, outputs=["apparent_mass"])
-                        ["apparent_mass"], 1920 * NPERSEG // 2, 0.0316, np.random.default_rng(4))
-    frf = estimate_frf(x, y, fs=FS_HZ, window="hann", nperseg=NPERSEG, noverlap=NPERSEG // 2,
-                       detrend="constant", estimator="H1", units="kg").band(*BAND_HZ)
+    frf = welch_apparent_mass(model, truth, 1920, np.random.default_rng(4))
     path = write_study(study, {"name": "lateral-3dof-B"}, {"e1": {"am": frf}})
     cfg = load_config(path)
     raw = read_spectra(cfg.output)
@@ -211,10 +213,7 @@ def test_a_degenerate_chi_square_fit_is_refitted_over_the_box_to_the_truth(study
     truth = {n: p.value for n, p in spec.parameters.items()} | {
         "m3": 8.0, "k3": 8000.0, "c3": 150.0}
     model = build(spec)
-    x, y = welch_record(lambda f: model.frf(f, truth, outputs=["apparent_mass"])
-                        ["apparent_mass"], 480 * NPERSEG // 2, 0.0316, np.random.default_rng(5))
-    frf = estimate_frf(x, y, fs=FS_HZ, window="hann", nperseg=NPERSEG, noverlap=NPERSEG // 2,
-                       detrend="constant", estimator="H1", units="kg").band(*BAND_HZ)
+    frf = welch_apparent_mass(model, truth, 480, np.random.default_rng(5))
     path = write_study(study, {"name": "foreaft-C"}, {"e1": {"am": frf}})
     cfg = load_config(path)
     raw = read_spectra(cfg.output)

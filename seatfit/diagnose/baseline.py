@@ -140,6 +140,8 @@ def undegenerated(cfg, spectra, model, ref: list, *, per: str, seed: int
     held the loss factor at η = 0 in every local fit (ΔBIC +20), and a heavily damped
     mass at the base was named; refitted over the box (m3 1.4-1.6 kg, chi-square 8-15 %
     lower), the loss factor at k1 is named (η 0.104 against 0.111)."""
+    if not any(degenerated(f) for _, f in ref):
+        return ref, []                  # (the common case: no problems built for nothing)
     units = dict(plan(cfg, spectra, model, per=per, starts={f.unit: f.values for _, f in ref},
                       objective=SEARCH_OBJECTIVE, weights="inverse_variance"))
     out, notes = [], []
