@@ -51,13 +51,14 @@ sys.path.insert(0, str(HERE))
 
 from diagnose_problems import (FAMILIES, MAGNITUDES, DiagnoseStudy, draw,  # noqa: E402
                                fixed_masses, link_agrees)
-from identifiable import oracle                                     # noqa: E402
+from identifiable import oracle, place_rival                        # noqa: E402
 import impact_problems as IP                                        # noqa: E402
 import seatfit.stages.diagnose as diagnose_stage                    # noqa: E402
 from seatfit.effects.key import key_parameter                       # noqa: E402
 from seatfit.models.spec import load_model                          # noqa: E402
 from seatfit import pipeline                                        # noqa: E402
 from seatfit.config import load_config                              # noqa: E402
+from seatfit.diagnose.judge import AMBIGUOUS_DBIC                   # noqa: E402
 from seatfit.io.store import transaction, write_provenance          # noqa: E402
 from seatfit.stages.records import write_spectra                    # noqa: E402
 
@@ -153,14 +154,17 @@ def run_one(study: DiagnoseStudy) -> dict:
         t_fit = time.perf_counter() - t0
         out = pipeline.diagnose(path)
         wall = time.perf_counter() - t0
-        seen = oracle(load_config(path), study,
+        cfg = load_config(path)
+        seen = oracle(cfg, study,
                       {f["unit"]: {n: p["value"] for n, p in f["params"].items()} for f in fits})
+        significant = [s for s in out["suggestions"] if s["significant"]]
+        top = significant[0] if significant else None
+        found = "none" if top is None else f"{top['effect']} at {top['at']}"
+        right = found == study.hidden
+        # the right kind at another place: could these data have told the places apart?
+        rival = None if right or top is None else place_rival(cfg, study, top)
     # the baseline fits' verdicts: an effect the base model absorbs leaves nothing to find
     floor = sum(f["verdict"]["noise_floor"] == "reached" for f in fits)
-    significant = [s for s in out["suggestions"] if s["significant"]]
-    top = significant[0] if significant else None
-    found = "none" if top is None else f"{top['effect']} at {top['at']}"
-    right = found == study.hidden
     # the hidden effect among the rivals diagnose names with the top as ambiguous
     rivals = [s for s in significant if s.get("ambiguous")] if top and top.get("ambiguous") else []
     among = not right and any(f"{s['effect']} at {s['at']}" == study.hidden for s in rivals)
@@ -174,7 +178,8 @@ def run_one(study: DiagnoseStudy) -> dict:
             "hidden_link": _link(study.effect), "found_link": _link(top),
             "hidden_kind": hidden_kind,
             "found_kind": "none" if top is None else top["effect"],
-            "right": right, "ambiguous_right": among, "link_right": link_right, "change": study.change,
+            "right": right, "ambiguous_right": among, "link_right": link_right,
+            "place_rival_chi2": rival, "change": study.change,
             "noise": study.noise, "f_hi": study.f_hi, "segment_s": study.segment_s,
             "key_error": key_error(study, top) if right and study.effect else None,
             "delta_bic": None if top is None else top["delta_bic"],
@@ -251,6 +256,28 @@ def _split(rows: list[dict]) -> tuple[list, list, list, list]:
     return hidden, controls, right, within
 
 
+def _equivalent(row: dict) -> bool:
+    """The right effect named at a place the study's data cannot tell from the hidden one."""
+    chi2 = row.get("place_rival_chi2")
+    return chi2 is not None and chi2 < AMBIGUOUS_DBIC
+
+
+def rescore(rows: list[dict], family: str, seed: int) -> None:
+    """Fill in ``place_rival_chi2`` where rows written before it existed name the right
+    kind at another place (the study redrawn from its seed and index, as it was run; the
+    top suggestion's place from the row)."""
+    for row in rows:
+        if "place_rival_chi2" in row or row["right"] or row["found_kind"] != row["hidden_kind"]:
+            continue
+        study = draw(seed, row["index"], family)
+        to, _, direction = row["found_link"].partition(" ")
+        found = {"effect": row["found_kind"], "at": row["found"].split(" at ")[1],
+                 "to": to or None, "direction": direction or None}
+        with tempfile.TemporaryDirectory() as tmp:
+            row["place_rival_chi2"] = place_rival(load_config(write_study(study, Path(tmp))),
+                                                  study, found)
+
+
 def print_impact_summary(rows: list[dict]) -> None:
     print_confusion(rows, IP.KINDS, "first accepted rung")
     hidden, controls, right, within = _split(rows)
@@ -294,6 +321,17 @@ def print_summary(rows: list[dict], kinds=None) -> None:
                   f"{len(ok)} of {len(seen)} ({100 * len(ok) / len(seen):.0f} %); found in "
                   f"the others: {sum(r['right'] for r in hidden if not r['identifiable'])} "
                   f"of {len(hidden) - len(seen)}")
+        rivals = [r for r in hidden if r.get("place_rival_chi2") is not None]
+        if rivals:
+            print("the right effect at another place, and the chi-square of that place's fit "
+                  "to the noiseless truth (identifiable.place_rival; below "
+                  f"{AMBIGUOUS_DBIC:g}, these data cannot tell the places apart): "
+                  + ", ".join(f"{r['index']} {r['hidden']} -> {r['found'].split(' at ')[1]} "
+                              f"{r['place_rival_chi2']:.1f}" for r in rivals))
+            if seen:
+                told = [r for r in seen if r["right"] or _equivalent(r)]
+                print(f"identifiable named at their place or one these data cannot tell "
+                      f"from it: {len(told)} of {len(seen)} ({100 * len(told) / len(seen):.0f} %)")
         links = [r for r in right if r["link_right"] is not None and r["hidden_link"]]
         if links:
             pairs = ", ".join(f"{r['hidden_link']} -> {r['found_link']}" for r in links)
@@ -332,10 +370,17 @@ def main(argv=None) -> None:
     parser.add_argument("--summarize", type=Path, nargs="+", metavar="JSON",
                         help="print the summary of rows written by --out (several runs "
                              "of one family together) and exit")
+    parser.add_argument("--rescore", action="store_true",
+                        help="with --summarize: fill in the place oracle where older rows "
+                             "lack it (identifiable.place_rival), written to --out if given")
     args = parser.parse_args(argv)
     if args.summarize:
         rows = sorted((r for path in args.summarize for r in json.loads(path.read_text())),
                       key=lambda r: r["index"])
+        if args.rescore and args.family != "impact":
+            rescore(rows, args.family, args.seed)
+            if args.out:
+                args.out.write_text(json.dumps(rows, indent=1))
         if args.family == "impact":
             print_impact_summary(rows)
         else:

@@ -21,6 +21,16 @@ where a diagnosis can and must find it. The oracle knows the truth:
    at least ``MIN_EFFECT_SIGMA``. (Noise adds ``p`` to the expected chi-square gain of the
    right effect; left out, the test is slightly conservative.)
 
+A place can be as unknowable as an effect. With apparent mass alone, a link to ground at
+m1, m2 or m3 of a lateral chain reproduces the same driving-point response once the
+chain is refitted (a passive network has many realisations of one impedance, Foster and
+Cauer). :func:`place_rival` asks it of the place a diagnosis named in the truth's stead:
+the chi-square of the named effect at the named place, every parameter free, fitted to
+the same noiseless responses. The two candidates have the same parameters, so this is
+the expected BIC difference between them; within ``AMBIGUOUS_DBIC`` no data of this
+study's kind tell the places apart, and a diagnosis naming either (marked ambiguous, with
+the measurement that would separate them) is as right as these data allow.
+
 The truth enters only here: diagnose never sees it.
 """
 
@@ -43,23 +53,16 @@ from seatfit.models.mechanism import build
 from seatfit.models.spec import load_model
 
 
-def oracle(cfg, study, baseline: dict | None = None) -> dict:
-    """{"identifiable", "chi2_bias", "size_sigma", "penalty"} of a study whose
-    noiseless responses are ``study.clean`` ({session: {quantity: H}}); module
-    docstring. ``baseline`` ({unit: values}, the base model's fits to the noisy data) adds
-    a start per unit: a base fit that only the truth's values and the global strategy
-    start would call an absorbed effect identifiable where the real fit absorbs it."""
-    if study.effect is None:
-        return {"identifiable": False, "chi2_bias": 0.0, "size_sigma": 0.0, "penalty": 0.0}
-    spec = load_model(study.model)
-    base = build(spec)
-    with_effect = build(apply_effects(spec, [study.effect]))
-    n_added = sum(1 for n in with_effect.param_names if n not in base.param_names)
+def _footprint(cfg, study, model, per: str, baseline: dict | None = None
+               ) -> tuple[float, float, float]:
+    """(chi-square, effective number of independent lines, largest band size in sigma)
+    of ``model``'s best fit to the study's noiseless, sharp responses, over the units of
+    ``per``: from the truth's values (the ones ``model`` has), by the default global
+    strategy and from each of ``baseline``'s values ({unit: values}) -- the best kept."""
     clean = {sid: {q: replace(frf, H=np.asarray(study.clean[sid][q]))
                    for q, frf in by_q.items()} for sid, by_q in study.spectra.items()}
-    per = "joint" if study.effect["effect"] == "softening" else "session"
-    truth = {n: v for n, v in study.truth.items() if n in base.param_names}
-    units = plan(cfg, clean, base, per=per, starts={"*": truth}, objective=SEARCH_OBJECTIVE,
+    truth = {n: v for n, v in study.truth.items() if n in model.param_names}
+    units = plan(cfg, clean, model, per=per, starts={"*": truth}, objective=SEARCH_OBJECTIVE,
                  weights="inverse_variance")
     chi2, n_eff, size = 0.0, 0.0, 0.0
     for i, (unit, problem) in enumerate(units):
@@ -79,7 +82,44 @@ def oracle(cfg, study, baseline: dict | None = None) -> dict:
         n_eff += independent_count(problem, r.size)
         for m, h in zip(problem.measured, problem.responses(x)):
             size = max(size, band_size(m.frf.H - h[0], m.frf))
+    return chi2, n_eff, size
+
+
+def oracle(cfg, study, baseline: dict | None = None) -> dict:
+    """{"identifiable", "chi2_bias", "size_sigma", "penalty"} of a study whose
+    noiseless responses are ``study.clean`` ({session: {quantity: H}}); module
+    docstring. ``baseline`` ({unit: values}, the base model's fits to the noisy data) adds
+    a start per unit: a base fit that only the truth's values and the global strategy
+    start would call an absorbed effect identifiable where the real fit absorbs it."""
+    if study.effect is None:
+        return {"identifiable": False, "chi2_bias": 0.0, "size_sigma": 0.0, "penalty": 0.0}
+    spec = load_model(study.model)
+    base = build(spec)
+    with_effect = build(apply_effects(spec, [study.effect]))
+    n_added = sum(1 for n in with_effect.param_names if n not in base.param_names)
+    per = "joint" if study.effect["effect"] == "softening" else "session"
+    chi2, n_eff, size = _footprint(cfg, study, base, per, baseline)
     penalty = n_added * math.log(max(n_eff, 2.0))
     identifiable = chi2 - penalty > -SIGNIFICANT_DBIC and size >= MIN_EFFECT_SIGMA
     return {"identifiable": bool(identifiable), "chi2_bias": chi2, "size_sigma": size,
             "penalty": penalty}
+
+
+# kinds fitted session by session whose place is only where (softening's rival would
+# need the joint fit across magnitudes; a delay's place is a channel, told by its formula)
+RIVAL_KINDS = ("attached_mass", "link", "hysteretic_damping")
+
+
+def place_rival(cfg, study, found: dict) -> float | None:
+    """The chi-square of the hidden effect's kind at the place diagnose named instead
+    (``found``: a suggestion's ``effect``, ``at`` and, on planar models, a link's ``to``
+    and ``direction``), every parameter free, fitted to the noiseless responses (module
+    docstring); None where the kinds differ or the kind is not in ``RIVAL_KINDS``. Below
+    ``AMBIGUOUS_DBIC`` the places are not told apart by such data."""
+    if study.effect is None or found.get("effect") != study.effect["effect"] or \
+            found["effect"] not in RIVAL_KINDS:
+        return None
+    entry = {"effect": found["effect"], "at": found["at"],
+             **{k: found[k] for k in ("to", "direction") if found.get(k)}}
+    model = build(apply_effects(load_model(study.model), [entry]))
+    return _footprint(cfg, study, model, "session")[0]
