@@ -10,6 +10,7 @@ per session and grid (each is linearised at its own input level).
 
 from __future__ import annotations
 
+import collections
 import functools
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -23,6 +24,8 @@ from ..models.nonlinear import envelope_sets, equivalent_parameters, softening_e
 from ..spectral.frf import FRF
 from . import objectives
 from .parameters import Parameter, ParameterSet, choice_error
+
+MEMO = 4             # parameter batches whose responses a problem keeps (responses)
 
 
 @dataclass(frozen=True)
@@ -234,7 +237,8 @@ class FitProblem:
         self._groups = _evaluation_groups(self.measured, bool(self.softening))
         self._columns = [model.param_names.index(n) for n in parameters]
         self.skews = _skews(model, self.measured)   # {target: channel delay columns}
-        self.n_eval = 0
+        self.n_eval = 0                             # model evaluations (parameter sets)
+        self._memo: collections.deque = collections.deque(maxlen=MEMO)
 
     @functools.cached_property
     def _prepared(self) -> tuple[objectives.Total, list]:
@@ -288,8 +292,24 @@ class FitProblem:
                 for k, H in out.items()}
 
     def responses(self, X: np.ndarray) -> list[np.ndarray]:
-        """Model FRFs of every target, each (n_sets, n_freq)."""
+        """Model FRFs of every target, each (n_sets, n_freq), read-only.
+
+        The responses of the last ``MEMO`` parameter batches are kept: an optimiser asks
+        again for a point it has just evaluated (the gradient method's trace after its
+        Jacobian, a fit's final value), a quarter of a diagnosis's evaluations. A repeat
+        is the same bits, since the problem does not change."""
         X = np.atleast_2d(np.asarray(X, dtype=float))
+        key = (X.shape, X.tobytes())
+        for seen, out in self._memo:
+            if seen == key:
+                return list(out)
+        out = self._evaluate(X)
+        for H in out:
+            H.flags.writeable = False           # shared with the memo
+        self._memo.append((key, out))
+        return list(out)
+
+    def _evaluate(self, X: np.ndarray) -> list[np.ndarray]:
         P = self.model_params(X)
         self.n_eval += len(X)
         out: list[np.ndarray | None] = [None] * len(self.measured)
