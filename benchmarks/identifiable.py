@@ -21,10 +21,11 @@ where a diagnosis can and must find it. The oracle knows the truth:
    at least ``MIN_EFFECT_SIGMA``. (Noise adds ``p`` to the expected chi-square gain of the
    right effect; left out, the test is slightly conservative.)
 
-A place can be as unknowable as an effect. With apparent mass alone, a link to ground at
-m1, m2 or m3 of a lateral chain reproduces the same driving-point response once the
-chain is refitted (a passive network has many realisations of one impedance, Foster and
-Cauer). :func:`place_rival` asks it of the place a diagnosis named in the truth's stead:
+A place can be as unknowable as an effect. With apparent mass alone, a soft link to
+ground at m2 or m3 of a lateral chain is reproduced at every other body once the chain is
+refitted (seed 0's studies 28, 30, 42: chi-square 0.0-0.3 over three sessions; a passive
+network has many realisations of one impedance, Foster and Cauer), where one at m1 is not
+(study 47: 7.3 a session at m2, 24.5 at m3). :func:`place_rival` asks it of the place a diagnosis named in the truth's stead:
 the chi-square of the named effect at the named place, every parameter free, fitted to
 the same noiseless responses. The two candidates have the same parameters, so this is
 the expected BIC difference between them; within ``AMBIGUOUS_DBIC`` no data of this

@@ -144,3 +144,22 @@ def test_a_link_agrees_by_body_end_and_direction():
     across = {**hidden, "to": "base", "direction": "x"}
     assert link_agrees(across, {"to": "ground", "direction": "x"}, "z")   # the same model
     assert link_agrees({"effect": "link", "at": "m1"}, {"to": None, "direction": None}, None)
+
+
+def test_the_place_oracle_fits_the_hidden_place_to_the_noiseless_truth(tmp_path):
+    """identifiable.place_rival at the hidden effect's own place: the noiseless responses
+    are that model's, so its fit (every parameter free, from the catalog start and the
+    global strategy) must reach them, chi-square near 0; at the far end of the chain the
+    same effect must not (a place mix-up would give both the same value). The study: seed
+    0's first lateral study hiding a link at m1 (drawn in index order), its first session."""
+    from dataclasses import replace
+    from identifiable import place_rival
+    from seatfit.diagnose.judge import AMBIGUOUS_DBIC
+    study = next(s for s in (draw(0, i, "lateral") for i in range(MAX_INDEX))
+                 if s.effect is not None and (s.effect["effect"], s.effect["at"]) == ("link", "m1"))
+    first = next(iter(study.spectra))
+    study = replace(study, spectra={first: study.spectra[first]},
+                    clean={first: study.clean[first]})
+    cfg = load_config(write_study(study, tmp_path))
+    assert place_rival(cfg, study, {"effect": "link", "at": "m1"}) < 0.1
+    assert place_rival(cfg, study, {"effect": "link", "at": "m3"}) > AMBIGUOUS_DBIC
