@@ -224,3 +224,44 @@ def test_a_degenerate_chi_square_fit_is_refitted_over_the_box_to_the_truth(study
     assert note["kept"] and fit.value < local[0][1].value and not degenerated(fit)
     assert fit.params["m3"].value == pytest.approx(8.0, rel=0.10)
     assert fit.params["k3"].value == pytest.approx(8000.0, rel=0.10)
+
+
+def test_a_session_stopped_in_another_basin_is_refitted_from_the_other_sessions_effect(study):
+    """lateral-3dof-B with an attached mass at m1 (2.5 kg at 6 Hz, damping ratio 0.2),
+    two sessions of Welch estimates (480 averages, their own noise). Judged as
+    ``refine.own_blur`` judges a candidate, session e1 started from 15 kg at 1.5 Hz stays
+    in that basin (at 0.9 Hz), e2 started at the truth finds it. ``other_sessions``
+    refits e1 from e2's values of the effect: its chi-square falls and its mass and
+    resonance come within 5 % of the truth (measured: 2 %, 0.2 %); e2 is kept."""
+    import math
+    from types import SimpleNamespace
+    from seatfit.diagnose.refine import other_sessions
+    from seatfit.diagnose.search import judged_reference
+    from seatfit.effects import apply_effects
+    from seatfit.stages.records import read_spectra
+    spec = load_model("lateral-3dof-B")
+    spec_c = apply_effects(spec, [{"effect": "attached_mass", "at": "m1"}])
+    model_c = build(spec_c)
+
+    def effect(m, f0, zeta=0.2):
+        k = m * (2 * math.pi * f0) ** 2
+        return {"m_a_m1": m, "k_a_m1": k, "c_a_m1": 2 * zeta * math.sqrt(k * m)}
+
+    truth = {n: p.value for n, p in spec_c.parameters.items()} | effect(2.5, 6.0)
+    frfs = {s: {"am": welch_apparent_mass(model_c, truth, 480, np.random.default_rng(i))}
+            for i, s in enumerate(("e1", "e2"))}
+    cfg = load_config(write_study(study, {"name": "lateral-3dof-B"}, frfs))
+    raw = read_spectra(cfg.output)
+    _, pairs = judged_reference(cfg, raw, model_c, {"e1": truth | effect(15.0, 1.5),
+                                                    "e2": truth}, per="session", seed=1,
+                                exact=True)
+
+    def f0(fit):
+        return math.sqrt(fit.params["k_a_m1"].value / fit.params["m_a_m1"].value) / (2 * math.pi)
+    (_, e1), (_, e2) = pairs
+    assert f0(e1) < 2.0 and f0(e2) == pytest.approx(6.0, rel=0.05)      # the condition
+    ctx = SimpleNamespace(cfg=cfg, raw_spectra=raw, model=build(spec), per="session", seed=1)
+    (_, new1), (_, new2) = other_sessions(ctx, model_c, pairs)
+    assert new1.value < e1.value and new2 is e2
+    assert f0(new1) == pytest.approx(6.0, rel=0.05)
+    assert new1.params["m_a_m1"].value == pytest.approx(2.5, rel=0.05)

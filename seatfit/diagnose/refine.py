@@ -161,14 +161,20 @@ def own_blur(ctx, cands: list[Candidate]) -> None:
     own is the model's expected estimate, to first order, for the same raw estimates.
     Their reference is the baseline judged so too, from its fit after :func:`rebase`
     (which may have moved it far from the fit whose blurring the search took out); the
-    candidates above the bar keep their ΔBIC on the search's footing."""
+    candidates above the bar keep their ΔBIC on the search's footing. Each score is
+    the exact one at the fitted point (``judged_reference``'s ``exact``), and the best
+    plausible per-session candidate is refitted in each session from the other sessions'
+    effect values too (:func:`other_sessions`)."""
     below = [c for c in cands if c.delta_bic < SIGNIFICANT_DBIC]
+    leader = min((c for c in below if not (c.joint or c.shared or implausible_fit(ctx, c))),
+                 key=lambda c: c.delta_bic, default=None)
     references = {}
     for joint in {c.joint for c in below}:
         old = ctx.joint_pairs if joint else ctx.reference_pairs
         _, pairs = judged_reference(ctx.cfg, ctx.raw_spectra, ctx.model,
                                     {f.unit: f.values for _, f in old},
-                                    per="joint" if joint else ctx.per, seed=ctx.seed)
+                                    per="joint" if joint else ctx.per, seed=ctx.seed,
+                                    exact=True)
         references[joint] = score_fits(pairs)
     for cand in below:
         model_c = build(apply_effects(ctx.spec, [cand.effect]))
@@ -176,7 +182,9 @@ def own_blur(ctx, cands: list[Candidate]) -> None:
         spectra, pairs = judged_reference(cfg, ctx.raw_spectra, model_c,
                                           {f.unit: f.values for _, f in cand.pairs},
                                           per="joint" if cand.joint else ctx.per,
-                                          seed=ctx.seed)
+                                          seed=ctx.seed, exact=True)
+        if cand is leader:
+            pairs = other_sessions(ctx, model_c, pairs)
         if cand.shared:             # its shared values refitted there too, as share fits them
             shared, values, edges = fit_shared(
                 ctx.cfg, spectra, model_c, {f.unit: {**f.values, **cand.shared}
@@ -188,6 +196,27 @@ def own_blur(ctx, cands: list[Candidate]) -> None:
         cand.pairs = pairs
         cand.delta_bic = score_fits(pairs, len(cand.shared)).bic - references[cand.joint].bic
         cand.params = cand.shared or added_means(ctx.model, model_c, pairs)
+
+
+def other_sessions(ctx, model_c, pairs: list) -> list:
+    """Each unit of a per-session candidate ([(problem, FitRecord)], judged as
+    :func:`own_blur` judges) also refitted from every other unit's values of the
+    effect's own parameters, with its own of the rest; the lowest chi-square kept per
+    unit. One effect in every session of one subject: a fit can stop in another basin in
+    some sessions only (lateral study 55, an attached mass at m1 at 14.8 Hz: 14.9 Hz in
+    one session, 5.3 Hz in two, where the first session's values reach 14.7-14.8 Hz and
+    a chi-square 27 and 43 lower)."""
+    added = [n for n in model_c.param_names if n not in ctx.model.param_names]
+    best = {f.unit: (p, f) for p, f in pairs}
+    for _, donor in pairs if len(pairs) > 1 else []:
+        starts = {f.unit: {**f.values, **{n: donor.values[n] for n in added}}
+                  for _, f in pairs}
+        _, alt = judged_reference(ctx.cfg, ctx.raw_spectra, model_c, starts, per=ctx.per,
+                                  seed=ctx.seed, exact=True)
+        for problem, fit in alt:
+            if fit.unit != donor.unit and fit.value < best[fit.unit][1].value:
+                best[fit.unit] = (problem, fit)
+    return [best[f.unit] for _, f in pairs]
 
 
 def share(ctx, cand: Candidate, below: float) -> None:
