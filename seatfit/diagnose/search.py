@@ -173,10 +173,10 @@ def judged_reference(cfg, raw: dict, model, fitted: dict[str, dict], *, per: str
 
     ``exact``: the blurring is taken out once more, at the last refit itself, and each
     unit's problem is planned on those spectra, so a score of the pairs is the model's
-    own expected Welch estimate against the raw one at the fitted point (the refit was
-    judged against the blurring at the fit before it: where a flat valley lets the refit
-    slide, lateral study 27's attached mass at m2 of 16.8 kg at 1.6 Hz against 2.9 kg at
-    4.4 Hz with the same chi-square, that is tens of chi-square units off)."""
+    own expected Welch estimate against the raw one at the fitted point. Without it the
+    refit is judged against the blurring at the fit before it: the same to second order
+    where the refit stays near that fit, not where a flat valley lets it slide (lateral
+    study 27's attached mass at m2 fits 16.8 kg at 1.6 Hz and 2.9 kg at 4.4 Hz alike)."""
     for _ in range(2):
         units = plan(cfg, raw, model, per=per, starts=fitted)
         spectra = without_blur(raw, [(p, p.x0) for _, p in units], cfg)

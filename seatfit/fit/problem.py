@@ -310,6 +310,7 @@ class FitProblem:
         return list(out)
 
     def _evaluate(self, X: np.ndarray) -> list[np.ndarray]:
+        """:meth:`responses` computed: each target's model FRF (n_sets, n_freq)."""
         P = self.model_params(X)
         self.n_eval += len(X)
         out: list[np.ndarray | None] = [None] * len(self.measured)
