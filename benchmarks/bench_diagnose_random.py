@@ -14,6 +14,9 @@ as that config does (nie on the moduli). Printed:
   right body; whether its far end and direction agree too is counted apart);
 * the key parameter's error where the top suggestion is right (f0, k, mass, delay, loss
   factor; softening: the fitted kn against the one hidden);
+* where the right effect is named at another place, the place oracle's chi-square
+  (identifiable.place_rival: under AMBIGUOUS_DBIC these data cannot tell the places
+  apart) and the share named at their place or at one so indistinguishable;
 * the false-alarm rate on the controls (a significant suggestion where nothing is hidden);
 * per study, how many baseline (per-session) fits reach the noise floor: where all do,
   the base model absorbs the hidden effect session by session and only a search across
@@ -264,8 +267,9 @@ def _equivalent(row: dict) -> bool:
 
 def rescore(rows: list[dict], family: str, seed: int) -> None:
     """Fill in ``place_rival_chi2`` where rows written before it existed name the right
-    kind at another place (the study redrawn from its seed and index, as it was run; the
-    top suggestion's place from the row)."""
+    kind at another place (the study redrawn from its seed and index with blurred
+    estimates, the default: rows of a ``--sharp`` run are not rescored so; the top
+    suggestion's place from the row)."""
     for row in rows:
         if "place_rival_chi2" in row or row["right"] or row["found_kind"] != row["hidden_kind"]:
             continue
