@@ -259,6 +259,11 @@ def _split(rows: list[dict]) -> tuple[list, list, list, list]:
     return hidden, controls, right, within
 
 
+def _found_at(row: dict) -> str:
+    """The place of a row's top suggestion ("attached_mass at m2" -> "m2")."""
+    return row["found"].split(" at ")[1]
+
+
 def _equivalent(row: dict) -> bool:
     """The right effect named at a place the study's data cannot tell from the hidden one."""
     chi2 = row.get("place_rival_chi2")
@@ -275,7 +280,7 @@ def rescore(rows: list[dict], family: str, seed: int) -> None:
             continue
         study = draw(seed, row["index"], family)
         to, _, direction = row["found_link"].partition(" ")
-        found = {"effect": row["found_kind"], "at": row["found"].split(" at ")[1],
+        found = {"effect": row["found_kind"], "at": _found_at(row),
                  "to": to or None, "direction": direction or None}
         with tempfile.TemporaryDirectory() as tmp:
             row["place_rival_chi2"] = place_rival(load_config(write_study(study, Path(tmp))),
@@ -330,7 +335,7 @@ def print_summary(rows: list[dict], kinds=None) -> None:
             print("the right effect at another place, and the chi-square of that place's fit "
                   "to the noiseless truth (identifiable.place_rival; below "
                   f"{AMBIGUOUS_DBIC:g}, these data cannot tell the places apart): "
-                  + ", ".join(f"{r['index']} {r['hidden']} -> {r['found'].split(' at ')[1]} "
+                  + ", ".join(f"{r['index']} {r['hidden']} -> {_found_at(r)} "
                               f"{r['place_rival_chi2']:.1f}" for r in rivals))
             if seen:
                 told = [r for r in seen if r["right"] or _equivalent(r)]

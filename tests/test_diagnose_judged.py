@@ -231,8 +231,9 @@ def test_a_session_stopped_in_another_basin_is_refitted_from_the_other_sessions_
     two sessions of Welch estimates (480 averages, their own noise). Judged as
     ``refine.own_blur`` judges a candidate, session e1 started from 15 kg at 1.5 Hz stays
     in that basin (at 0.9 Hz), e2 started at the truth finds it. ``other_sessions``
-    refits e1 from e2's values of the effect: its chi-square falls and its mass and
-    resonance come within 5 % of the truth (measured: 2 %, 0.2 %); e2 is kept."""
+    refits e1 from e2's values of the effect: its chi-square falls, its resonance comes
+    within 5 % of the truth and its mass within 10 % (four noise draws, these and three
+    fresh ones: 5.98-6.02 Hz, 2.45-2.68 kg); e2 is kept."""
     import math
     from types import SimpleNamespace
     from seatfit.diagnose.refine import other_sessions
@@ -264,4 +265,4 @@ def test_a_session_stopped_in_another_basin_is_refitted_from_the_other_sessions_
     (_, new1), (_, new2) = other_sessions(ctx, model_c, pairs)
     assert new1.value < e1.value and new2 is e2
     assert f0(new1) == pytest.approx(6.0, rel=0.05)
-    assert new1.params["m_a_m1"].value == pytest.approx(2.5, rel=0.05)
+    assert new1.params["m_a_m1"].value == pytest.approx(2.5, rel=0.10)

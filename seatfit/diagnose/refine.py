@@ -211,8 +211,12 @@ def other_sessions(ctx, model_c, pairs: list) -> list:
     for _, donor in pairs if len(pairs) > 1 else []:
         starts = {f.unit: {**f.values, **{n: donor.values[n] for n in added}}
                   for _, f in pairs}
+        # the donor's own session is not refitted (its start is its fit); a mean unit
+        # (a magnitude) is not a session: every unit then
+        others = ([s for s in ctx.cfg.sessions if s.id != donor.unit]
+                  if ctx.per == "session" else None)
         _, alt = judged_reference(ctx.cfg, ctx.raw_spectra, model_c, starts, per=ctx.per,
-                                  seed=ctx.seed, exact=True)
+                                  seed=ctx.seed, exact=True, sessions=others)
         for problem, fit in alt:
             if fit.unit != donor.unit and fit.value < best[fit.unit][1].value:
                 best[fit.unit] = (problem, fit)

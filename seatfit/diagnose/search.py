@@ -161,7 +161,7 @@ def refit(cfg, spectra, model, starts: dict[str, dict], *, per=None, sessions=No
 
 
 def judged_reference(cfg, raw: dict, model, fitted: dict[str, dict], *, per: str,
-                     seed: int, exact: bool = False) -> tuple[dict, list]:
+                     seed: int, exact: bool = False, sessions=None) -> tuple[dict, list]:
     """(the judged spectra, the baseline's chi-square refit on them: [(problem, fit)]).
 
     The judged spectra are ``raw`` with the window's blurring of the model taken out
@@ -169,7 +169,7 @@ def judged_reference(cfg, raw: dict, model, fitted: dict[str, dict], *, per: str
     estimates has absorbed part of that blurring, so the blurring is taken at the model
     refitted to the judged spectra: once at ``fitted``, then once at that refit (the
     fixed point, ``fit.budget``). Used for the baseline and for each candidate under the
-    bar (``refine.own_blur``).
+    bar (``refine.own_blur``). ``sessions``: the config's sessions to judge (default all).
 
     ``exact``: the blurring is taken out once more, at the last refit itself, and each
     unit's problem is planned on those spectra, so a score of the pairs is the model's
@@ -178,13 +178,14 @@ def judged_reference(cfg, raw: dict, model, fitted: dict[str, dict], *, per: str
     where the refit stays near that fit, not where a flat valley lets it slide (lateral
     study 27's attached mass at m2 fits 16.8 kg at 1.6 Hz and 2.9 kg at 4.4 Hz alike)."""
     for _ in range(2):
-        units = plan(cfg, raw, model, per=per, starts=fitted)
+        units = plan(cfg, raw, model, per=per, sessions=sessions, starts=fitted)
         spectra = without_blur(raw, [(p, p.x0) for _, p in units], cfg)
-        ref = refit(cfg, spectra, model, fitted, per=per, seed=seed, chi2=True)
+        ref = refit(cfg, spectra, model, fitted, per=per, sessions=sessions, seed=seed,
+                    chi2=True)
         fitted = {f.unit: f.values for _, f in ref}
     if exact:
         spectra = without_blur(raw, [(p, fit_values(p, f)) for p, f in ref], cfg)
-        units = dict(plan(cfg, spectra, model, per=per, starts=fitted,
+        units = dict(plan(cfg, spectra, model, per=per, sessions=sessions, starts=fitted,
                           objective=SEARCH_OBJECTIVE, weights="inverse_variance"))
         ref = [(units[f.unit], replace(f, value=float(units[f.unit].objective(
             fit_values(units[f.unit], f)[None, :])[0]))) for _, f in ref]
