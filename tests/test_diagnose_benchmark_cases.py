@@ -14,11 +14,13 @@ effect (benchmarks/diagnose_problems.py), which diagnose never sees:
   range (2.7e5: "a 1 mm stretch halves the catalog stiffness"): it sat on that bound,
   implausible, and nothing was named.
 
-Study 3 is drawn as the benchmark drew it then (``welch=False``: the model's own
-responses on 8 s lines, before its estimates carried the window's blurring). Drawn
-blurred, every session reaches its floor, so its defect cannot show. Diagnose takes out
-of these sharp estimates a blurring they do not have (the baseline's, a few random
-errors at the peaks); its checks hold through it. Study 4 is drawn blurred, as a lab's
+Study 3's condition is made, not waited for: which basin a multistart ends in depends
+on the last bits of the machine's arithmetic (where the benchmark found it, session 1's
+default fit stopped at chi²/nu 109; on another CPU and BLAS every session reaches its
+floor). Session 1's record is replaced by a fit that locked m3 to m2 (k3 held at the top
+of its range, then released: the gradient stays there, m3 vanished, chi²/nu near 190),
+labelled as the default strategy made it, so only the siblings' optima can mend it.
+Study 4 is drawn blurred, as a lab's
 estimate is: its baseline collapsed m3's spring (k3 on its bound; m3 0.1-0.6 kg on
 8-74 N/m, truth 8.9 kg on 10 900 N/m), the loss factor's local fits from it stay at
 eta = 0 (ΔBIC +20), and a heavily damped mass at the base, three parameters shared,
@@ -38,28 +40,66 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 
+from dataclasses import replace                                # noqa: E402
+
+import numpy as np                                             # noqa: E402
+
 from bench_diagnose_random import write_study                  # noqa: E402
 from diagnose_problems import draw                             # noqa: E402
 from seatfit import pipeline                                   # noqa: E402
 from seatfit.effects import apply_effects                      # noqa: E402
+from seatfit.config import load_config                         # noqa: E402
+from seatfit.diagnose.shared import fixed_cfg                  # noqa: E402
+from seatfit.fit.plan import plan                              # noqa: E402
+from seatfit.fit.runner import run_fit                         # noqa: E402
+from seatfit.models.mechanism import build                     # noqa: E402
 from seatfit.models.spec import load_model                     # noqa: E402
+from seatfit.stages.fit import run_fits, write_run             # noqa: E402
+from seatfit.stages.records import read_spectra                # noqa: E402
 
 
-def _diagnose(index, tmp_path, welch=True):
-    study = draw(0, index, "foreaft", welch=welch)
+def _diagnose(index, tmp_path):
+    study = draw(0, index, "foreaft")
     path = write_study(study, tmp_path)
     fits = pipeline.fit(path)
     return study, fits, pipeline.diagnose(path)
 
 
+def _locked(cfg, run, unit: str, spring: str):
+    """``unit``'s fit of ``run`` with ``spring`` held at the top of its range, then
+    released (a gradient from there), as the record of the run's own optimizer."""
+    spectra = read_spectra(cfg.output)
+    model = build(load_model(cfg.model.name))
+    problem = dict(plan(cfg, spectra, model, per="session"))[unit]
+    top = float(problem.upper[problem.names.index(spring)])
+    held = dict(plan(fixed_cfg(cfg, {spring: top}), spectra, model, per="session"))[unit]
+    rng = np.random.default_rng(0)
+    start = run_fit(held, optimizer="gradient", options={}, seed=0, rng=rng, unit=unit)
+    x = np.array([start.params[n].value for n in problem.names])
+    fit = run_fit(problem, optimizer="gradient", options={"x_start": x}, seed=0, rng=rng,
+                  unit=unit)
+    made = next(r for r in run.results if r.unit == unit)
+    return replace(fit, optimizer=made.optimizer, options=made.options)
+
+
 def test_a_control_with_one_session_in_another_basin_gets_no_suggestion(tmp_path):
-    study, fits, out = _diagnose(3, tmp_path, welch=False)
+    study = draw(0, 3, "foreaft")
     assert study.effect is None
-    floors = [f["verdict"]["noise_floor"] for f in fits]
-    assert floors.count("not reached") == 1          # the defect's condition holds
+    path = write_study(study, tmp_path)
+    cfg = load_config(path)
+    run = run_fits(path)
+    stuck = _locked(cfg, run, "e1", "k3")
+    run.outcomes = [stuck if r.unit == "e1" else r for r in run.outcomes]
+    write_run(run)
+    ratios = {r.unit: r.verdict.chi2_ratio for r in run.results}
+    # the defect's condition: one session tens of times its siblings' chi²/nu
+    assert ratios["e1"] > 30 * max(ratios["e2"], ratios["e3"])
+    assert stuck.verdict.noise_floor == "not reached"
+    out = pipeline.diagnose(path)
     assert not any(s["significant"] for s in out["suggestions"])
     (refit,) = out["baseline"]["refits"]
-    assert refit["after"] < 0.1 * refit["before"] and "optimum" in refit["how"]
+    assert refit["unit"] == "e1" and "optimum" in refit["how"]
+    assert refit["after"] < 0.1 * refit["before"]
 
 
 def test_a_loss_factor_that_a_degenerate_baseline_held_at_zero_is_named(tmp_path):

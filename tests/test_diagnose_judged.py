@@ -226,12 +226,12 @@ def test_a_degenerate_chi_square_fit_is_refitted_over_the_box_to_the_truth(study
     assert fit.params["k3"].value == pytest.approx(8000.0, rel=0.10)
 
 
-def test_a_session_stopped_in_another_basin_is_refitted_from_the_other_sessions_effect(study):
+def test_a_session_stopped_in_another_basin_is_refitted_from_the_other_sessions_fit(study):
     """lateral-3dof-B with an attached mass at m1 (2.5 kg at 6 Hz, damping ratio 0.2),
     two sessions of Welch estimates (480 averages, their own noise). Judged as
     ``refine.own_blur`` judges a candidate, session e1 started from 15 kg at 1.5 Hz stays
     in that basin (at 0.9 Hz), e2 started at the truth finds it. ``other_sessions``
-    refits e1 from e2's values of the effect: its chi-square falls, its resonance comes
+    refits e1 from e2's fit: its chi-square falls, its resonance comes
     within 5 % of the truth and its mass within 10 % (four noise draws, these and three
     fresh ones: 5.98-6.02 Hz, 2.45-2.68 kg); e2 is kept."""
     import math

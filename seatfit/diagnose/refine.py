@@ -119,11 +119,16 @@ def reachable(ctx, cand: Candidate, pairs: list) -> float:
     ref = ctx.joint_ref if cand.joint else ctx.reference
     ssr = score_fits(pairs).ssr
     done = {f.unit for _, f in pairs}
-    for pair in (pair for pair in reference if pair[1].unit not in done):
-        s = score_fits([pair])
-        n_eff = s.n if math.isnan(s.n_eff) else s.n_eff
-        ssr += max(s.n - s.p - FLOOR_SIGMAS * math.sqrt(2.0 / n_eff) * s.n, 0.0)
+    ssr += sum(floor_ssr(pair) for pair in reference if pair[1].unit not in done)
     return replace(ref, ssr=ssr).bic - ref.bic
+
+
+def floor_ssr(pair) -> float:
+    """The bottom of a unit's noise floor's range ((problem, FitRecord)): the SSR at
+    chi²/ν = 1 - FLOOR_SIGMAS sd, with the fit's own parameter count."""
+    s = score_fits([pair])
+    n_eff = s.n if math.isnan(s.n_eff) else s.n_eff
+    return max(s.n - s.p - FLOOR_SIGMAS * math.sqrt(2.0 / n_eff) * s.n, 0.0)
 
 
 def rebase(ctx, cands: list[Candidate]) -> None:
@@ -164,7 +169,9 @@ def own_blur(ctx, cands: list[Candidate]) -> None:
     candidates above the bar keep their ΔBIC on the search's footing. Each score is
     the exact one at the fitted point (``judged_reference``'s ``exact``), and the best
     plausible per-session candidate is refitted in each session from the other sessions'
-    effect values too (:func:`other_sessions`)."""
+    effect values too (:func:`other_sessions`), then each other per-session candidate
+    that could still come within AMBIGUOUS_DBIC of the best plausible one
+    (:func:`rivals_from_other_sessions`)."""
     below = [c for c in cands if c.delta_bic < SIGNIFICANT_DBIC]
     leader = min((c for c in below if not (c.joint or c.shared or implausible_fit(ctx, c))),
                  key=lambda c: c.delta_bic, default=None)
@@ -196,21 +203,53 @@ def own_blur(ctx, cands: list[Candidate]) -> None:
         cand.pairs = pairs
         cand.delta_bic = score_fits(pairs, len(cand.shared)).bic - references[cand.joint].bic
         cand.params = cand.shared or added_means(ctx.model, model_c, pairs)
+    if False in references:
+        rivals_from_other_sessions(ctx, below, leader, references[False])
+
+
+def rivals_from_other_sessions(ctx, cands: list[Candidate], leader, reference) -> None:
+    """Each per-session candidate (judged as :func:`own_blur` judges, against
+    ``reference``) refitted from the other sessions' effect values (:func:`other_sessions`)
+    where that could bring it within AMBIGUOUS_DBIC of the best plausible candidate: with
+    every unit at the lower of its chi-square and the bottom of its noise floor's range
+    (:func:`floor_ssr`), a lower bound of what a refit can reach. Best first, the bar
+    falling as they improve.
+
+    Which place is the question the top suggestion answers, and a rival held in another
+    basin in some sessions loses it unheard: a link at m2 (3000 N/m, 150 N s/m) found in
+    one session of three and left 5-6 times higher in chi-square in the other two ranked
+    95 BIC units behind a link at m1 (the leader); refitted so it is 344 ahead."""
+    for cand in sorted((c for c in cands if not (c.joint or c.shared or c is leader)),
+                       key=lambda c: c.delta_bic):
+        best = min((c.delta_bic for c in cands if not implausible_fit(ctx, c)),
+                   default=math.inf)
+        s = score_fits(cand.pairs)
+        bound = replace(s, ssr=sum(min(score_fits([p]).ssr, floor_ssr(p))
+                                   for p in cand.pairs)).bic - reference.bic
+        if not bound < best + AMBIGUOUS_DBIC:
+            continue
+        model_c = build(apply_effects(ctx.spec, [cand.effect]))
+        pairs = other_sessions(ctx, model_c, cand.pairs)
+        if any(new[1] is not old[1] for new, old in zip(pairs, cand.pairs)):
+            cand.pairs = pairs
+            cand.delta_bic = score_fits(pairs).bic - reference.bic
+            cand.params = added_means(ctx.model, model_c, pairs)
 
 
 def other_sessions(ctx, model_c, pairs: list) -> list:
     """Each unit of a per-session candidate ([(problem, FitRecord)], judged as
-    :func:`own_blur` judges) also refitted from every other unit's values of the
-    effect's own parameters, with its own of the rest; the lowest chi-square kept per
-    unit. One effect in every session of one subject: a fit can stop in another basin in
-    some sessions only (lateral study 55, an attached mass at m1 at 14.8 Hz: 14.9 Hz in
-    one session, 5.3 Hz in two, where the first session's values reach 14.7-14.8 Hz and
-    a chi-square 27 and 43 lower)."""
-    added = [n for n in model_c.param_names if n not in ctx.model.param_names]
+    :func:`own_blur` judges) also refitted from every other unit's fitted values; the
+    lowest chi-square kept per unit. One effect in every session of one subject: a fit
+    can stop in another basin in some sessions only (lateral study 55, an attached mass
+    at m1 at 14.8 Hz: 14.9 Hz in one session, 5.3 Hz in two, where the first session's
+    values reach 14.7-14.8 Hz and a chi-square 27 and 43 lower). The donor's whole fit,
+    not its effect's values beside the unit's own body: a body that absorbed the
+    missing effect holds the effect in its basin (a link at m2, 3000 N/m, 150 N s/m,
+    found in one session of three: from its effect's values the other two stayed at
+    3 750 N/m, 370 N s/m, from its whole fit they reach 3 006 and 148)."""
     best = {f.unit: (p, f) for p, f in pairs}
     for _, donor in pairs if len(pairs) > 1 else []:
-        starts = {f.unit: {**f.values, **{n: donor.values[n] for n in added}}
-                  for _, f in pairs}
+        starts = {f.unit: dict(donor.values) for _, f in pairs}
         # the donor's own session is not refitted (its start is its fit); a mean unit
         # (a magnitude) is not a session: every unit then
         others = ([s for s in ctx.cfg.sessions if s.id != donor.unit]
