@@ -169,7 +169,7 @@ def own_blur(ctx, cands: list[Candidate]) -> None:
     candidates above the bar keep their ΔBIC on the search's footing. Each score is
     the exact one at the fitted point (``judged_reference``'s ``exact``), and the best
     plausible per-session candidate is refitted in each session from the other sessions'
-    effect values too (:func:`other_sessions`), then each other per-session candidate
+    fits too (:func:`other_sessions`), then each other per-session candidate
     that could still come within AMBIGUOUS_DBIC of the best plausible one
     (:func:`rivals_from_other_sessions`)."""
     below = [c for c in cands if c.delta_bic < SIGNIFICANT_DBIC]
@@ -209,7 +209,7 @@ def own_blur(ctx, cands: list[Candidate]) -> None:
 
 def rivals_from_other_sessions(ctx, cands: list[Candidate], leader, reference) -> None:
     """Each per-session candidate (judged as :func:`own_blur` judges, against
-    ``reference``) refitted from the other sessions' effect values (:func:`other_sessions`)
+    ``reference``) refitted from the other sessions' fits (:func:`other_sessions`)
     where that could bring it within AMBIGUOUS_DBIC of the best plausible candidate: with
     every unit at the lower of its chi-square and the bottom of its noise floor's range
     (:func:`floor_ssr`), a lower bound of what a refit can reach. Best first, the bar
