@@ -58,8 +58,8 @@ from seatfit.stages.fit import run_fits, write_run             # noqa: E402
 from seatfit.stages.records import read_spectra                # noqa: E402
 
 
-def _diagnose(index, tmp_path):
-    study = draw(0, index, "foreaft")
+def _diagnose(index, tmp_path, family="foreaft"):
+    study = draw(0, index, family)
     path = write_study(study, tmp_path)
     fits = pipeline.fit(path)
     return study, fits, pipeline.diagnose(path)

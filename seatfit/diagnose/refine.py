@@ -106,6 +106,7 @@ def global_refit(ctx, cand: Candidate, bar: float = math.inf) -> None:
                     params=added_means(ctx.model, model_c, pairs))
     share(ctx, trial, SIGNIFICANT_DBIC)
     if trial.delta_bic < cand.delta_bic:
+        cand.displaced = (cand.pairs, cand.shared)
         cand.pairs, cand.shared = trial.pairs, trial.shared
         cand.delta_bic, cand.params = trial.delta_bic, trial.params
 
@@ -171,7 +172,12 @@ def own_blur(ctx, cands: list[Candidate]) -> None:
     plausible per-session candidate is refitted in each session from the other sessions'
     fits too (:func:`other_sessions`), then each other per-session candidate
     that could still come within AMBIGUOUS_DBIC of the best plausible one
-    (:func:`rivals_from_other_sessions`)."""
+    (:func:`rivals_from_other_sessions`). Where a global refit displaced a candidate's
+    fits (``Candidate.displaced``), both are judged so and the lower BIC kept: lateral
+    study 55's attached mass at m1 (2.28 kg at 14.8 Hz), found so in two sessions of
+    three and shared at 14.8 Hz, was moved by the global refit to 12.6 kg at 5.3 Hz
+    (ΔBIC -2499 against -2407 on the search's footing); judged exactly the 14.8 Hz fit
+    is 112 lower."""
     below = [c for c in cands if c.delta_bic < SIGNIFICANT_DBIC]
     leader = min((c for c in below if not (c.joint or c.shared or implausible_fit(ctx, c))),
                  key=lambda c: c.delta_bic, default=None)
@@ -185,26 +191,38 @@ def own_blur(ctx, cands: list[Candidate]) -> None:
         references[joint] = score_fits(pairs)
     for cand in below:
         model_c = build(apply_effects(ctx.spec, [cand.effect]))
-        cfg = fixed_cfg(ctx.cfg, cand.shared) if cand.shared else ctx.cfg
-        spectra, pairs = judged_reference(cfg, ctx.raw_spectra, model_c,
-                                          {f.unit: f.values for _, f in cand.pairs},
-                                          per="joint" if cand.joint else ctx.per,
-                                          seed=ctx.seed, exact=True)
-        if cand is leader:
-            pairs = other_sessions(ctx, model_c, pairs)
-        if cand.shared:             # its shared values refitted there too, as share fits them
-            shared, values, edges = fit_shared(
-                ctx.cfg, spectra, model_c, {f.unit: {**f.values, **cand.shared}
-                                            for _, f in pairs}, list(cand.shared),
-                per=ctx.per, seed=ctx.seed, objective=SEARCH_OBJECTIVE,
-                weights="inverse_variance", options=SEARCH_OPTIONS)
-            if edges == 0:
-                pairs, cand.shared = shared, values
-        cand.pairs = pairs
-        cand.delta_bic = score_fits(pairs, len(cand.shared)).bic - references[cand.joint].bic
-        cand.params = cand.shared or added_means(ctx.model, model_c, pairs)
+        # the fit a global refit displaced is judged too: the search's footing (the
+        # baseline's blurring) can prefer the wrong basin of a sharp resonance
+        versions = [_judged(ctx, cand, model_c, pairs, shared, cand is leader)
+                    for pairs, shared in [(cand.pairs, cand.shared),
+                                          *([cand.displaced] if cand.displaced else [])]]
+        cand.pairs, cand.shared = min(versions, key=lambda v: score_fits(v[0], len(v[1])).bic)
+        cand.delta_bic = (score_fits(cand.pairs, len(cand.shared)).bic
+                          - references[cand.joint].bic)
+        cand.params = cand.shared or added_means(ctx.model, model_c, cand.pairs)
     if False in references:
         rivals_from_other_sessions(ctx, below, leader, references[False])
+
+
+def _judged(ctx, cand: Candidate, model_c, pairs: list, shared: dict, leader: bool
+            ) -> tuple[list, dict]:
+    """One version of a candidate (its fits ``pairs``, its ``shared`` values) judged as
+    :func:`own_blur` judges: (the judged pairs, the shared values refitted there)."""
+    cfg = fixed_cfg(ctx.cfg, shared) if shared else ctx.cfg
+    spectra, judged = judged_reference(cfg, ctx.raw_spectra, model_c,
+                                       {f.unit: f.values for _, f in pairs},
+                                       per="joint" if cand.joint else ctx.per,
+                                       seed=ctx.seed, exact=True)
+    if leader and not shared:
+        judged = other_sessions(ctx, model_c, judged)
+    if shared:                  # its shared values refitted there too, as share fits them
+        refitted, values, edges = fit_shared(
+            ctx.cfg, spectra, model_c, {f.unit: {**f.values, **shared} for _, f in judged},
+            list(shared), per=ctx.per, seed=ctx.seed, objective=SEARCH_OBJECTIVE,
+            weights="inverse_variance", options=SEARCH_OPTIONS)
+        if edges == 0:
+            judged, shared = refitted, values
+    return judged, shared
 
 
 def rivals_from_other_sessions(ctx, cands: list[Candidate], leader, reference) -> None:

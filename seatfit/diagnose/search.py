@@ -79,6 +79,8 @@ class Candidate:
     pairs: list = field(default_factory=list)   # [(problem, fit)] per unit
     shared: dict = field(default_factory=dict)  # effect values every session shares
                                                 # (.shared), held fixed in ``fits``
+    displaced: tuple | None = None     # (pairs, shared) a global refit replaced: judged
+                                       # again beside it (refine.own_blur)
 
     @property
     def name(self) -> str:
