@@ -14,6 +14,8 @@ as that config does (nie on the moduli). Printed:
   right body; whether its far end and direction agree too is counted apart);
 * the key parameter's error where the top suggestion is right (f0, k, mass, delay, loss
   factor; softening: the fitted kn against the one hidden);
+* how many the top names with their place or names among the rivals it marks
+  ambiguous (the issue's "both named, marked ambiguous");
 * where the right effect is named at another place, the place oracle's chi-square
   (identifiable.place_rival: under AMBIGUOUS_DBIC these data cannot tell the places
   apart) and the share named at their place or at one so indistinguishable;
@@ -330,6 +332,10 @@ def print_summary(rows: list[dict], kinds=None) -> None:
                   f"{len(ok)} of {len(seen)} ({100 * len(ok) / len(seen):.0f} %); found in "
                   f"the others: {sum(r['right'] for r in hidden if not r['identifiable'])} "
                   f"of {len(hidden) - len(seen)}")
+            both = [r for r in seen if r["right"] or r.get("ambiguous_right")]
+            print(f"identifiable named with their place as the top or among the rivals "
+                  f"diagnose names with it as ambiguous (issue #19: both named): "
+                  f"{len(both)} of {len(seen)} ({100 * len(both) / len(seen):.0f} %)")
         rivals = [r for r in hidden if r.get("place_rival_chi2") is not None]
         if rivals:
             print("the right effect at another place, and the chi-square of that place's fit "
