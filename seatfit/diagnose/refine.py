@@ -258,9 +258,10 @@ def other_sessions(ctx, model_c, pairs: list) -> list:
     """Each unit of a per-session candidate ([(problem, FitRecord)], judged as
     :func:`own_blur` judges) also refitted from every other unit's fitted values; the
     lowest chi-square kept per unit. One effect in every session of one subject: a fit
-    can stop in another basin in some sessions only (lateral study 55, an attached mass
-    at m1 at 14.8 Hz: 14.9 Hz in one session, 5.3 Hz in two, where the first session's
-    values reach 14.7-14.8 Hz and a chi-square 27 and 43 lower). The donor's whole fit,
+    can stop in another basin in some sessions only (lateral study 55 on the machine
+    where it showed, an attached mass at m1 at 14.8 Hz: 14.9 Hz in one session, 5.3 Hz
+    in two, where the first session's effect values reach 14.7-14.8 Hz and a chi-square
+    27 and 43 lower). The donor's whole fit,
     not its effect's values beside the unit's own body: a body that absorbed the
     missing effect holds the effect in its basin (a link at m2, 3000 N/m, 150 N s/m,
     found in one session of three: from its effect's values the other two stayed at
