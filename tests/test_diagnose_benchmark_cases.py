@@ -20,11 +20,10 @@ default fit stopped at chi²/nu 109; on another CPU and BLAS every session reach
 floor). Session 1's record is replaced by a fit that locked m3 to m2 (k3 held at the top
 of its range, then released: the gradient stays there, m3 vanished, chi²/nu near 190),
 labelled as the default strategy made it, so only the siblings' optima can mend it.
-Study 4 is drawn blurred, as a lab's
-estimate is: its baseline collapsed m3's spring (k3 on its bound; m3 0.1-0.6 kg on
-8-74 N/m, truth 8.9 kg on 10 900 N/m), the loss factor's local fits from it stay at
-eta = 0 (ΔBIC +20), and a heavily damped mass at the base, three parameters shared,
-reached the floor and was named, until the degenerate chi-square fit was refitted over
+Study 4 is drawn blurred, as a lab's estimate is: its baseline collapsed m3's spring
+(k3 on its bound; m3 0.1-0.6 kg on 8-74 N/m, truth 8.9 kg on 10 900 N/m), the loss
+factor's local fits from it stay at eta = 0 (ΔBIC +20), and a heavily damped mass at
+the base, three parameters shared, reached the floor and was named, until the degenerate chi-square fit was refitted over
 the whole box first (``baseline.undegenerated``). Study 11 is drawn blurred: its kn
 comes out 21 % high (20.5 % under the widened budget, within 15 % on the sharp draw), so
 what is checked is the defect: a kn beyond the default range found, and not held at a
@@ -34,15 +33,13 @@ A file of its own: the suite's workers take a file each.
 """
 
 import sys
+from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-
-from dataclasses import replace                                # noqa: E402
-
-import numpy as np                                             # noqa: E402
 
 from bench_diagnose_random import write_study                  # noqa: E402
 from diagnose_problems import draw                             # noqa: E402
