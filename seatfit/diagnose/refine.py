@@ -120,14 +120,14 @@ def reachable(ctx, cand: Candidate, pairs: list) -> float:
     ref = ctx.joint_ref if cand.joint else ctx.reference
     ssr = score_fits(pairs).ssr
     done = {f.unit for _, f in pairs}
-    ssr += sum(floor_ssr(pair) for pair in reference if pair[1].unit not in done)
+    ssr += sum(floor_ssr(score_fits([pair])) for pair in reference
+               if pair[1].unit not in done)
     return replace(ref, ssr=ssr).bic - ref.bic
 
 
-def floor_ssr(pair) -> float:
-    """The bottom of a unit's noise floor's range ((problem, FitRecord)): the SSR at
-    chi²/ν = 1 - FLOOR_SIGMAS sd, with the fit's own parameter count."""
-    s = score_fits([pair])
+def floor_ssr(s) -> float:
+    """The bottom of a unit's noise floor's range (``s``: the Score of its fit): the
+    SSR at chi²/ν = 1 - FLOOR_SIGMAS sd, with the fit's own parameter count."""
     n_eff = s.n if math.isnan(s.n_eff) else s.n_eff
     return max(s.n - s.p - FLOOR_SIGMAS * math.sqrt(2.0 / n_eff) * s.n, 0.0)
 
@@ -241,9 +241,9 @@ def rivals_from_other_sessions(ctx, cands: list[Candidate], leader, reference) -
                        key=lambda c: c.delta_bic):
         best = min((c.delta_bic for c in cands if not implausible_fit(ctx, c)),
                    default=math.inf)
-        s = score_fits(cand.pairs)
-        bound = replace(s, ssr=sum(min(score_fits([p]).ssr, floor_ssr(p))
-                                   for p in cand.pairs)).bic - reference.bic
+        units = [score_fits([p]) for p in cand.pairs]
+        bound = replace(score_fits(cand.pairs),
+                        ssr=sum(min(u.ssr, floor_ssr(u)) for u in units)).bic - reference.bic
         if not bound < best + AMBIGUOUS_DBIC:
             continue
         model_c = build(apply_effects(ctx.spec, [cand.effect]))
@@ -261,11 +261,11 @@ def other_sessions(ctx, model_c, pairs: list) -> list:
     can stop in another basin in some sessions only (lateral study 55 on the machine
     where it showed, an attached mass at m1 at 14.8 Hz: 14.9 Hz in one session, 5.3 Hz
     in two, where the first session's effect values reach 14.7-14.8 Hz and a chi-square
-    27 and 43 lower). The donor's whole fit,
-    not its effect's values beside the unit's own body: a body that absorbed the
-    missing effect holds the effect in its basin (a link at m2, 3000 N/m, 150 N s/m,
-    found in one session of three: from its effect's values the other two stayed at
-    3 750 N/m, 370 N s/m, from its whole fit they reach 3 006 and 148)."""
+    27 and 43 lower). The donor's whole fit, not its effect's values beside the unit's
+    own body: a body that absorbed the missing effect holds the effect in its basin (a
+    link at m2, 3000 N/m, 150 N s/m, found in one session of three: from its effect's
+    values the other two stayed at 3 750 N/m, 370 N s/m, from its whole fit they reach
+    3 006 and 148)."""
     best = {f.unit: (p, f) for p, f in pairs}
     for _, donor in pairs if len(pairs) > 1 else []:
         starts = {f.unit: dict(donor.values) for _, f in pairs}
