@@ -53,7 +53,7 @@ class Diagnosis:
                 "delta_bic": c.delta_bic, "effect_size_sigma": c.effect_size,
                 "implausible": c.implausible, "ambiguous": c.ambiguous,
                 "dominated": c.dominated,
-                "shared": bool(c.shared),
+                "shared": bool(c.shared), "footing": c.footing,
                 "significant": significant(c, self.threshold)}
                 for c in self.suggestions],
             "calibration": self.calibration.as_json() if self.calibration else None,

@@ -34,6 +34,7 @@ from ..models.mechanism import build
 from ..models.spec import load_model
 from ..spectral.reference import response_kind
 from .calibrate import calibrate
+from .exact import exact_rivals
 from .holdout import HoldOut
 from .result import Diagnosis
 from .baseline import (baseline_per, converged_baseline, from_siblings, identifiability,
@@ -164,6 +165,7 @@ def diagnose(cfg, spectra, baseline: list[FitRecord], seed: int = 1,
                                        cand.pairs)
         cand.implausible = implausible(cand.name, cand.at, searched, spec, ctx.base_start,
                                        ctx.band)
+    exact_rivals(ctx, cands)
     mark_dominated(cands)
     for cand in cands:
         _polish(ctx, cand, converge=significant(cand))

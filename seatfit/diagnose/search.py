@@ -81,6 +81,8 @@ class Candidate:
                                                 # (.shared), held fixed in ``fits``
     displaced: tuple | None = None     # (pairs, shared) a global refit replaced: judged
                                        # again beside it (refine.own_blur)
+    footing: str = "judged"            # what delta_bic was judged on: the estimates with
+                                       # a model's blurring taken out, or "exact" (.exact)
 
     @property
     def name(self) -> str:
@@ -144,18 +146,19 @@ def clipped_start(model, values: dict) -> dict:
 
 def refit(cfg, spectra, model, starts: dict[str, dict], *, per=None, sessions=None,
           optimizer="gradient", seed=1, effects=(), chi2: bool = False,
-          options: dict | None = None) -> list[tuple]:
+          options: dict | None = None, expected: bool = False) -> list[tuple]:
     """Fit each unit of ``model`` from its warm start: [(problem, FitRecord)].
 
     ``chi2`` fits by the search objective (inverse-variance weights, SEARCH_OPTIONS)
-    instead of the study's own; ``options`` are the optimiser's (e.g. ``maxiter``).
+    instead of the study's own; ``options`` are the optimiser's (e.g. ``maxiter``);
+    ``expected``: the model's expected Welch estimate fitted (``fit.plan.plan``).
     """
     starts = {unit: clipped_start(model, values) for unit, values in starts.items()}
     extra = {"objective": SEARCH_OBJECTIVE, "weights": "inverse_variance"} if chi2 else {}
     options = {**(SEARCH_OPTIONS if chi2 else {}), **(options or {})}
     out = []
     for i, (unit, problem) in enumerate(plan(cfg, spectra, model, per=per, sessions=sessions,
-                                             starts=starts, **extra)):
+                                             starts=starts, expected=expected, **extra)):
         rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(i,)))
         out.append((problem, run_fit(problem, optimizer=optimizer, options=dict(options or {}),
                                      seed=seed, rng=rng, unit=unit, effects=tuple(effects))))

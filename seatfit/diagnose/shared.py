@@ -104,18 +104,19 @@ def fixed_cfg(cfg, values: dict[str, float]):
 
 
 def fit_shared(cfg, spectra, model, starts: dict[str, dict], shared: list[str], *,
-               per: str, seed: int, objective: str, weights: str, options: dict | None = None
-               ) -> tuple[list[tuple], dict[str, float], float]:
+               per: str, seed: int, objective: str, weights: str, options: dict | None = None,
+               expected: bool = False) -> tuple[list[tuple], dict[str, float], float]:
     """Every unit of ``model`` fitted with the parameters ``shared`` in common, from
     ``starts`` ({unit: values}, each unit's own fit): ([(problem, FitRecord)] of each unit
     made with the shared values fixed, one step from the stacked optimum; those values;
     how many of them sit on a bound of their range other than a null 0
-    (``judge.at_edge``)); ``options`` the stacked fit's (the gradient's)."""
+    (``judge.at_edge``)); ``options`` the stacked fit's (the gradient's); ``expected``:
+    the model's expected Welch estimate fitted (``fit.plan.plan``)."""
     options = dict(options or {})
     # each unit's fit may come from a box of another guess (``run._transfer``): inside
     starts = {unit: clipped_start(model, values) for unit, values in starts.items()}
     free = plan(cfg, spectra, model, per=per, objective=objective, weights=weights,
-                starts=starts)
+                starts=starts, expected=expected)
     xs = [np.array([starts[unit].get(n, x) for n, x in zip(p.names, p.x0)])
           for unit, p in free]
     stacked = SharedProblem([p for _, p in free], shared, xs)
@@ -131,7 +132,8 @@ def fit_shared(cfg, spectra, model, starts: dict[str, dict], shared: list[str], 
     out = []
     index = {unit: u for u, (unit, _) in enumerate(free)}
     for unit, problem in plan(fixed_cfg(cfg, values), spectra, model, per=per,
-                              objective=objective, weights=weights, starts=starts):
+                              objective=objective, weights=weights, starts=starts,
+                              expected=expected):
         u = index[unit]
         x, names = stacked.unit_x(result.x, u), stacked.problems[u].names
         start = np.clip(np.array([x[names.index(n)] for n in problem.names]),

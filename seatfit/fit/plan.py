@@ -50,14 +50,16 @@ def channels(cfg: StudyConfig) -> dict[str, Channels]:
 
 def plan(cfg: StudyConfig, spectra: dict[str, dict[str, FRF]], model, *,
          per: str | None = None, sessions=None, starts: dict[str, dict] | None = None,
-         objective: str | None = None, weights: str | None = None, chosen=None
-         ) -> list[tuple[str, FitProblem]]:
+         objective: str | None = None, weights: str | None = None, chosen=None,
+         expected: bool = False) -> list[tuple[str, FitProblem]]:
     """[(unit, FitProblem)] for ``model``: fit.per (or ``per``) over ``sessions``.
 
     ``starts`` maps a unit (or ``"*"``, every unit) to start values that override
     model.initial: a warm start from an earlier fit. ``objective`` and ``weights``
     override the config's (the diagnose stage scores by chi-square); ``chosen`` is the
-    target set (default: the first).
+    target set (default: the first); ``expected``: each problem compares the model's
+    expected Welch estimate by the config's window with the estimate (FitProblem's
+    ``expected_window``).
     """
     units = fit_units(per or cfg.fit.per, cfg.sessions if sessions is None else sessions,
                       spectra, targets(cfg, model, chosen), channels(cfg))
@@ -70,5 +72,6 @@ def plan(cfg: StudyConfig, spectra: dict[str, dict[str, FRF]], model, *,
         out.append((unit, FitProblem(
             model, parameters, measured, objective or cfg.fit.objective,
             {} if objective else cfg.fit.objective_options, weights or cfg.fit.weights,
-            linearisation=cfg.model.linearisation)))
+            linearisation=cfg.model.linearisation,
+            expected_window=cfg.estimate.window if expected else None)))
     return out

@@ -22,6 +22,7 @@ from ..config import LINEARISATIONS
 from ..errors import FitError
 from ..models.nonlinear import envelope_sets, equivalent_parameters, softening_elements
 from ..spectral.frf import FRF
+from ..spectral.resolution import expected_estimate, folded_grid, unfolded
 from . import objectives
 from .parameters import Parameter, ParameterSet, choice_error
 
@@ -203,6 +204,10 @@ class FitProblem:
         "envelope" (``envelope_sets``: a weighted sum over the response envelope, 8 more
         model evaluations per parameter set, about 1.14x the call; closer at strong
         softening).
+    expected_window : None (the model's FRF is compared with the estimate) or a window as
+        scipy names it: the model's expected Welch estimate with that window is compared,
+        at every evaluation (the exact footing of ``diagnose.exact``; Bendat & Piersol 8.5.1). The
+        sign convention is the model's; the channels' skew is applied after the window.
 
     A problem does not change after construction (targets a tuple, options read-only),
     so what its first evaluation prepares (``_prepared``) stays valid.
@@ -210,13 +215,14 @@ class FitProblem:
 
     def __init__(self, model, parameters: ParameterSet, measured: Sequence[Measured],
                  objective: str, objective_options: dict | None = None, weights: str = "none",
-                 *, linearisation: str = "gaussian"):
+                 *, linearisation: str = "gaussian", expected_window: str | None = None):
         if not measured:
             raise FitError("fit.targets: nothing to fit; name at least one quantity")
         if linearisation not in LINEARISATIONS:
             raise FitError(f"model.linearisation: {linearisation!r} is not one of "
                            f"{', '.join(LINEARISATIONS)}")
         self.linearisation = linearisation
+        self.expected_window = expected_window
         objectives.get(objective)                   # unknown names: a one-line error
         self.model = model
         self.parameters = parameters
@@ -247,11 +253,23 @@ class FitProblem:
         every call. Made at the first evaluation, not in __init__: a session whose data
         are bad fails its own fit, as before, not the planning of every fit."""
         total = objectives.Total(self.objective_name, self.targets, **self.objective_options)
-        evaluators = [self.model.evaluator(freq, sorted({self.measured[i].output
-                                                         for i, _ in members}),
-                                           singular="nan")
+        evaluators = [self._evaluator(freq, sorted({self.measured[i].output
+                                                    for i, _ in members}))
                       for freq, members in self._groups]
         return total, evaluators
+
+    def _evaluator(self, freq: np.ndarray, outputs: list[str]):
+        """The model's FRFs at ``freq`` for a parameter batch; with ``expected_window``,
+        what a Welch estimate with that window expects of them at those lines
+        (:mod:`..spectral.resolution`), from one evaluation on the window's dense grid
+        (65 points a line: that many times the cost)."""
+        if self.expected_window is None:
+            return self.model.evaluator(freq, outputs, singular="nan")
+        window = self.expected_window
+        folded, below = folded_grid(freq, window)
+        evaluate = self.model.evaluator(folded, outputs, singular="nan")
+        return lambda P: {k: expected_estimate(unfolded(H, below), freq.size, window)
+                          for k, H in evaluate(P).items()}
 
     # the optimiser's view ------------------------------------------------------------
     @property

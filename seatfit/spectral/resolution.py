@@ -28,7 +28,8 @@ import functools
 import numpy as np
 from scipy import signal
 
-__all__ = ["spectral_window", "dense_grid", "expected_estimate", "at_lines", "blurred"]
+__all__ = ["spectral_window", "dense_grid", "folded_grid", "unfolded", "expected_estimate",
+           "at_lines", "blurred"]
 
 SPAN_LINES = 4.0           # offsets over ±4 lines: Hann's main lobe (±2) and side lobes
 STEP_LINES = 0.125         # sampled every 1/8 line
@@ -60,6 +61,19 @@ def dense_grid(freq_hz: np.ndarray, window: str) -> tuple[np.ndarray, float]:
     return (freq[:, None] + delta[None, :] * df).ravel(), df
 
 
+def folded_grid(freq_hz: np.ndarray, window: str) -> tuple[np.ndarray, np.ndarray]:
+    """(:func:`dense_grid` folded to |f| > 0, where a model can be evaluated (0 Hz just
+    above it), and the mask of its offsets below 0 Hz, which :func:`unfolded` restores)."""
+    dense, df = dense_grid(freq_hz, window)
+    return np.maximum(np.abs(dense), 1e-6 * df), dense < 0
+
+
+def unfolded(H_folded: np.ndarray, below: np.ndarray) -> np.ndarray:
+    """A real system's response on :func:`folded_grid` back on the dense grid: the
+    complex conjugate at the offsets below 0 Hz (H(-f) = conj H(f))."""
+    return np.where(below, np.conj(H_folded), H_folded)
+
+
 def expected_estimate(H_dense: np.ndarray, n_freq: int, window: str) -> np.ndarray:
     """E[H1] at the lines from the response on :func:`dense_grid` (last axis), shape
     (..., n_freq)."""
@@ -80,8 +94,7 @@ def blurred(H_of, freq_hz: np.ndarray, window: str) -> tuple[np.ndarray, np.ndar
     (vectorised over f > 0; leading axes kept), from one evaluation on
     :func:`dense_grid`: at |f| (0 Hz just above it), complex conjugate below 0 Hz."""
     freq = np.asarray(freq_hz, dtype=float)
-    dense, df = dense_grid(freq, window)
-    H = np.asarray(H_of(np.maximum(np.abs(dense), 1e-6 * df)))
-    H = np.where(dense < 0, np.conj(H), H)
+    folded, below = folded_grid(freq, window)
+    H = unfolded(np.asarray(H_of(folded)), below)
     return expected_estimate(H, freq.size, window), at_lines(H, freq.size, window)
 
