@@ -23,8 +23,9 @@ its lowest chi-square is kept. A shared candidate keeps its shared values, held,
 counts them once. The baseline is refitted the same way from its reference fits, and each
 rival's ΔBIC becomes the one on this footing (``Candidate.footing``).
 
-It costs about 65 model evaluations a line, so it runs only where the ranking is in
-question; where the top leads by ``EXACT_MARGIN`` or more, nothing runs.
+It costs 33 model evaluations a line (``spectral.resolution.FIT_STEP_LINES``), so it runs
+only where the ranking is in question; where the top leads by ``EXACT_MARGIN`` or more,
+nothing runs.
 """
 
 from __future__ import annotations

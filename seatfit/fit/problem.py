@@ -22,7 +22,7 @@ from ..config import LINEARISATIONS
 from ..errors import FitError
 from ..models.nonlinear import envelope_sets, equivalent_parameters, softening_elements
 from ..spectral.frf import FRF
-from ..spectral.resolution import expected_estimate, folded_grid, unfolded
+from ..spectral.resolution import FIT_STEP_LINES, expected_estimate, folded_grid, unfolded
 from . import objectives
 from .parameters import Parameter, ParameterSet, choice_error
 
@@ -262,13 +262,13 @@ class FitProblem:
         """The model's FRFs at ``freq`` for a parameter batch; with ``expected_window``,
         what a Welch estimate with that window expects of them at those lines
         (:mod:`..spectral.resolution`), from one evaluation on the window's dense grid
-        (65 points a line: that many times the cost)."""
+        (``FIT_STEP_LINES``: 33 points a line, that many times the cost)."""
         if self.expected_window is None:
             return self.model.evaluator(freq, outputs, singular="nan")
-        window = self.expected_window
-        folded, below = folded_grid(freq, window)
+        window, step = self.expected_window, FIT_STEP_LINES
+        folded, below = folded_grid(freq, window, step)
         evaluate = self.model.evaluator(folded, outputs, singular="nan")
-        return lambda P: {k: expected_estimate(unfolded(H, below), freq.size, window)
+        return lambda P: {k: expected_estimate(unfolded(H, below), freq.size, window, step)
                           for k, H in evaluate(P).items()}
 
     # the optimiser's view ------------------------------------------------------------

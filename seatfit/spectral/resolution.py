@@ -33,17 +33,24 @@ __all__ = ["spectral_window", "dense_grid", "folded_grid", "unfolded", "expected
 
 SPAN_LINES = 4.0           # offsets over ±4 lines: Hann's main lobe (±2) and side lobes
 STEP_LINES = 0.125         # sampled every 1/8 line
+# a fit's step (FitProblem's expected_window, evaluated at every iteration): 33 offsets,
+# not 65. The sum converges fast (|W|² is smooth): on lateral-3dof-B as published
+# (damping ratio 0.1 at 4 Hz) at 0.125, 0.2 and 0.5 Hz lines it is within 3.4e-8 of the
+# 1/16-line sum, relative to the response, where the random error is 1e-3 and more
+FIT_STEP_LINES = 0.25
 
 
 @functools.lru_cache(maxsize=8)
-def spectral_window(window: str, nperseg: int = 256) -> tuple[np.ndarray, np.ndarray]:
-    """(offsets in lines, weights summing to 1) of ``window``'s |W|² (module docstring).
+def spectral_window(window: str, nperseg: int = 256, step: float = STEP_LINES
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """(offsets in lines, weights summing to 1) of ``window``'s |W|² (module docstring),
+    every ``step`` lines.
 
     ``nperseg`` only sets how finely the window is sampled; the shape in lines does not
     depend on it for nperseg >> 1.
     """
     w = signal.get_window(window, nperseg, fftbins=True)
-    delta = np.arange(-SPAN_LINES, SPAN_LINES + STEP_LINES / 2, STEP_LINES)
+    delta = np.arange(-SPAN_LINES, SPAN_LINES + step / 2, step)
     n = np.arange(nperseg)
     W = np.exp(-2j * np.pi * np.outer(delta, n) / nperseg) @ w
     k = np.abs(W) ** 2
@@ -52,19 +59,21 @@ def spectral_window(window: str, nperseg: int = 256) -> tuple[np.ndarray, np.nda
     return delta, k / k.sum()
 
 
-def dense_grid(freq_hz: np.ndarray, window: str) -> tuple[np.ndarray, float]:
+def dense_grid(freq_hz: np.ndarray, window: str, step: float = STEP_LINES
+               ) -> tuple[np.ndarray, float]:
     """The frequencies at which to evaluate a response to average it over the spectral
     window, shape (n_freq * n_offsets,), and the line spacing Δf (median step)."""
     freq = np.asarray(freq_hz, dtype=float)
     df = float(np.median(np.diff(freq))) if freq.size > 1 else 1.0
-    delta, _ = spectral_window(window)
+    delta, _ = spectral_window(window, step=step)
     return (freq[:, None] + delta[None, :] * df).ravel(), df
 
 
-def folded_grid(freq_hz: np.ndarray, window: str) -> tuple[np.ndarray, np.ndarray]:
+def folded_grid(freq_hz: np.ndarray, window: str, step: float = STEP_LINES
+                ) -> tuple[np.ndarray, np.ndarray]:
     """(:func:`dense_grid` folded to |f| > 0, where a model can be evaluated (0 Hz just
     above it), and the mask of its offsets below 0 Hz, which :func:`unfolded` restores)."""
-    dense, df = dense_grid(freq_hz, window)
+    dense, df = dense_grid(freq_hz, window, step)
     return np.maximum(np.abs(dense), 1e-6 * df), dense < 0
 
 
@@ -74,10 +83,11 @@ def unfolded(H_folded: np.ndarray, below: np.ndarray) -> np.ndarray:
     return np.where(below, np.conj(H_folded), H_folded)
 
 
-def expected_estimate(H_dense: np.ndarray, n_freq: int, window: str) -> np.ndarray:
+def expected_estimate(H_dense: np.ndarray, n_freq: int, window: str,
+                      step: float = STEP_LINES) -> np.ndarray:
     """E[H1] at the lines from the response on :func:`dense_grid` (last axis), shape
     (..., n_freq)."""
-    delta, k = spectral_window(window)
+    delta, k = spectral_window(window, step=step)
     H = np.asarray(H_dense).reshape(*np.shape(H_dense)[:-1], n_freq, delta.size)
     return H @ k
 
