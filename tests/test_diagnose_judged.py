@@ -116,6 +116,41 @@ def test_the_window_bias_taken_out_leaves_the_truth_at_the_random_error_of_a_wel
     assert abs(judged - n) < 3 * spread
 
 
+def test_fitted_through_the_window_the_truth_is_in_the_fits_confidence_region():
+    """lateral-3dof-B as published, 480 averages at coherence 0.999, two records. Fitted
+    by chi-square to the estimate itself, the fit absorbs the Hann window's blurring of
+    the 4 Hz peak and the truth lies far outside its confidence region. Fitted with the
+    model's expected Welch estimate compared at every evaluation (FitProblem's
+    ``expected_window``: the exact footing of ``diagnose.exact``), the truth lies inside:
+    chi2(truth) - chi2(fit) is chi-square with p degrees of freedom, scaled by N / N_eff
+    for the correlated lines, under its mean plus 4 of its standard deviations."""
+    from seatfit.fit.problem import FitProblem, Measured, parameter_set
+    from seatfit.fit.runner import run_fit
+    from seatfit.fit.verdict import scaled_residuals
+    spec = load_model("lateral-3dof-B")
+    params = {n: p.value for n, p in spec.parameters.items()}
+    model = build(spec)
+    rng = np.random.default_rng(11)
+    for _ in range(2):
+        frf = welch_apparent_mass(model, params, 480, rng)
+        gap = {}
+        for window in (None, "hann"):
+            problem = FitProblem(model, parameter_set(model, initial=params),
+                                 [Measured("e1", "am", "apparent_mass", frf)], "qe_complex",
+                                 weights="inverse_variance", expected_window=window)
+            fit = run_fit(problem, optimizer="gradient", options={"ftol": 1e-10}, seed=0,
+                          rng=np.random.default_rng(0), unit="e1")
+
+            def chi2(values):
+                r = scaled_residuals(problem, np.array([values[n] for n in problem.names]))
+                return float(r @ r)
+            gap[window] = chi2(params) - chi2({n: fit.params[n].value for n in problem.names})
+        p = len(problem.names)
+        bound = (p + 4 * np.sqrt(2 * p)) / frf.independent_fraction
+        assert gap["hann"] < bound, gap
+        assert gap[None] > 2 * bound, gap
+
+
 def test_a_transmissibility_delay_is_significant_under_a_modulus_objective(study):
     """A 12 ms delay on the head (m3) transmissibility, fitted by moduli only: the
     candidates are scored on the phase too, so the delay is found and significant."""

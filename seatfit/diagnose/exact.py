@@ -11,17 +11,18 @@ be the worse one for the estimator.
 Lateral study 27 of the randomised benchmark (an attached mass at m2, 3.2 kg at 4.45 Hz)
 showed it. The search put an attached mass at m3, shared, at ΔBIC -149.8, and the right
 place at -142.8, one session left at 1.5 Hz. That made m2 "dominated" (more than
-AMBIGUOUS_DBIC behind). Refitted here, each session from every session's fit, m2 scores
--150.9 and m3 -115.7.
+AMBIGUOUS_DBIC behind). Refitted here, each session from every session's fit and
+then shared, m2 scores -163.8 (2.93 kg at 4.49 Hz) and m3 -132.0.
 
 So where two or more credible candidates (plausible, holding out, under the fixed bar;
 not the joint softening fits) come within ``EXACT_MARGIN`` of the best of them, each is
-refitted per unit by chi-square with the model's expected estimate compared with the raw
-one at every evaluation (``FitProblem``'s ``expected_window``). Each unit starts from
-every unit's fit of that candidate (a session's own fit can sit in the wrong basin), and
-its lowest chi-square is kept. A shared candidate keeps its shared values, held, and
-counts them once. The baseline is refitted the same way from its reference fits, and each
-rival's ΔBIC becomes the one on this footing (``Candidate.footing``).
+refitted by chi-square with the model's expected estimate compared with the raw one at
+every evaluation (``FitProblem``'s ``expected_window``). Each unit starts from every
+unit's fit of that candidate (a session's own fit can sit in the wrong basin), and its
+best is kept; the effect is then also shared by every session (as ``refine.share``
+shares it), and the lower BIC of the two versions kept. The baseline is refitted the
+same way from its reference fits, and each rival's ΔBIC becomes the one on this footing
+(``Candidate.footing``), its fits those of the version kept.
 
 It costs 33 model evaluations a line (``spectral.resolution.FIT_STEP_LINES``), so it runs
 only where the ranking is in question; where the top leads by ``EXACT_MARGIN`` or more,
@@ -33,7 +34,7 @@ from __future__ import annotations
 from ..effects import apply_effects
 from ..fit.metrics import SIGNIFICANT_DBIC
 from ..models.mechanism import build
-from .judge import AMBIGUOUS_DBIC
+from .judge import AMBIGUOUS_DBIC, implausible
 from .refine import implausible_fit
 from .search import (SEARCH_OBJECTIVE, SEARCH_OPTIONS, Candidate, added_means, refit,
                      score_fits)
@@ -44,33 +45,46 @@ from .shared import fit_shared
 EXACT_MARGIN = 2 * AMBIGUOUS_DBIC
 
 
+def credible(cands: list[Candidate]) -> list[Candidate]:
+    """The candidates the exact footing may rank: plausible, holding out, under the fixed
+    bar; not the joint softening fits (their baseline is the joint one)."""
+    return [c for c in cands if not c.joint and c.implausible is None
+            and c.holds_out is not False and c.delta_bic < SIGNIFICANT_DBIC]
+
+
 def close_rivals(cands: list[Candidate]) -> list[Candidate]:
     """The credible candidates within ``EXACT_MARGIN`` of the best credible one, where
     there are two or more of them (else none)."""
-    credible = [c for c in cands if not c.joint and c.implausible is None
-                and c.holds_out is not False and c.delta_bic < SIGNIFICANT_DBIC]
-    if len(credible) < 2:
-        return []
-    best = min(c.delta_bic for c in credible)
-    close = [c for c in credible if c.delta_bic - best < EXACT_MARGIN]
+    rivals = credible(cands)
+    best = min((c.delta_bic for c in rivals), default=0.0)
+    close = [c for c in rivals if c.delta_bic - best < EXACT_MARGIN]
     return close if len(close) > 1 else []
 
 
 def exact_rivals(ctx, cands: list[Candidate]) -> None:
     """Each of :func:`close_rivals` rescored on the exact footing (module docstring), its
-    fits replaced by the version that scored best there; until no candidate not yet so
-    rescored comes within the margin of the best."""
-    reference = None
-    while todo := [c for c in close_rivals(cands) if c.footing != "exact"]:
-        if reference is None:
-            reference = score_fits(per_unit(ctx, ctx.model,
-                                            [f for _, f in ctx.reference_pairs]))
+    fits replaced by the version that scored best there; then every other credible
+    candidate whose ΔBIC (on the judged footing) is within ``EXACT_MARGIN`` of the best
+    rescored one, until none is left. The exact baseline can sit far lower than the
+    judged one (fore-aft study 27: the links at m2 and m3 fell from -1142 to -1022, an
+    attached mass at m2 stood at -1057 judged), so a ΔBIC of one footing is never
+    ranked against one of the other where it could matter."""
+    todo = close_rivals(cands)
+    if not todo:
+        return
+    reference = score_fits(per_unit(ctx, ctx.model, [f for _, f in ctx.reference_pairs]))
+    while todo:
         for cand in todo:
             cand.pairs, cand.shared = _best_version(ctx, cand)
             model_c = cand.pairs[0][0].model
             cand.delta_bic = score_fits(cand.pairs, len(cand.shared)).bic - reference.bic
             cand.params = cand.shared or added_means(ctx.model, model_c, cand.pairs)
+            cand.implausible = implausible(cand.name, cand.at, [f for _, f in cand.pairs],
+                                           ctx.spec, ctx.base_start, ctx.band)
             cand.footing = "exact"
+        best = min(c.delta_bic for c in cands if c.footing == "exact")
+        todo = [c for c in credible(cands)
+                if c.footing != "exact" and c.delta_bic < best + EXACT_MARGIN]
 
 
 def _best_version(ctx, cand: Candidate) -> tuple[list, dict]:
