@@ -135,7 +135,8 @@ def test_json_output_has_exactly_the_documented_shape(tmp_path, study_template):
     for s in out["suggestions"]:
         assert set(s) == {"effect", "at", "to", "direction", "params", "value_before", "value_after", "reduction",
                           "delta_bic", "effect_size_sigma", "implausible", "ambiguous", "shared",
-                          "dominated", "significant"}
+                          "dominated", "footing", "significant"}
+        assert s["footing"] in {"judged", "exact"}
         assert isinstance(s["significant"], bool) and isinstance(s["params"], dict)
         assert not (s["significant"] and s["implausible"])
     # best first, the implausible after every plausible one
