@@ -121,7 +121,7 @@ def test_fitted_through_the_window_the_truth_is_in_the_fits_confidence_region():
     by chi-square to the estimate itself, the fit absorbs the Hann window's blurring of
     the 4 Hz peak and the truth lies far outside its confidence region. Fitted with the
     model's expected Welch estimate compared at every evaluation (FitProblem's
-    ``expected_window``: the exact footing of ``diagnose.exact``), the truth lies inside:
+    ``expected_windows``: the exact footing of ``diagnose.exact``), the truth lies inside:
     chi2(truth) - chi2(fit) is chi-square with p degrees of freedom, scaled by N / N_eff
     for the correlated lines, under its mean plus 4 of its standard deviations."""
     from seatfit.fit.problem import FitProblem, Measured, parameter_set
@@ -137,7 +137,8 @@ def test_fitted_through_the_window_the_truth_is_in_the_fits_confidence_region():
         for window in (None, "hann"):
             problem = FitProblem(model, parameter_set(model, initial=params),
                                  [Measured("e1", "am", "apparent_mass", frf)], "qe_complex",
-                                 weights="inverse_variance", expected_window=window)
+                                 weights="inverse_variance",
+                                 expected_windows={"am": window} if window else None)
             fit = run_fit(problem, optimizer="gradient", options={"ftol": 1e-10}, seed=0,
                           rng=np.random.default_rng(0), unit="e1")
 

@@ -17,12 +17,13 @@ then shared, m2 scores -163.8 (2.93 kg at 4.49 Hz) and m3 -132.0.
 So where two or more credible candidates (plausible, holding out, under the fixed bar;
 not the joint softening fits) come within ``EXACT_MARGIN`` of the best of them, each is
 refitted by chi-square with the model's expected estimate compared with the raw one at
-every evaluation (``FitProblem``'s ``expected_window``). Each unit starts from every
-unit's fit of that candidate (a session's own fit can sit in the wrong basin), and its
-best is kept; the effect is then also shared by every session (as ``refine.share``
-shares it), and the lower BIC of the two versions kept. The baseline is refitted the
-same way from its reference fits, and each rival's ΔBIC becomes the one on this footing
-(``Candidate.footing``), its fits those of the version kept.
+every evaluation (``FitProblem``'s ``expected_windows``: each Welch estimate; an FRF
+read from a file as it is). Each unit starts from every unit's fit of that candidate (a
+session's own fit can sit in the wrong basin), and its best is kept; the effect is then
+also shared by every session (as ``refine.share`` shares it), and the lower BIC of the
+two versions kept. The baseline is refitted the same way from its reference fits, and
+each rival's ΔBIC becomes the one on this footing (``Candidate.footing``), its fits
+those of the version kept.
 
 It costs 33 model evaluations a line (``spectral.resolution.FIT_STEP_LINES``), so it runs
 only where the ranking is in question; where the top leads by ``EXACT_MARGIN`` or more,

@@ -9,6 +9,7 @@ from ..config import StudyConfig, TargetSpec
 from ..errors import ConfigError
 from ..spectral.frf import FRF
 from ..spectral.reference import response_kind
+from .budget import welch_quantities
 from .problem import Channels, FitProblem, parameter_set, resolve_output
 from .runner import fit_units
 
@@ -58,8 +59,9 @@ def plan(cfg: StudyConfig, spectra: dict[str, dict[str, FRF]], model, *,
     model.initial: a warm start from an earlier fit. ``objective`` and ``weights``
     override the config's (the diagnose stage scores by chi-square); ``chosen`` is the
     target set (default: the first); ``expected``: each problem compares the model's
-    expected Welch estimate by the config's window with the estimate (FitProblem's
-    ``expected_window``).
+    expected Welch estimate by the config's window with each quantity the config's logs
+    estimate by Welch's method (FitProblem's ``expected_windows``; an FRF read from a file
+    is compared as it is).
     """
     units = fit_units(per or cfg.fit.per, cfg.sessions if sessions is None else sessions,
                       spectra, targets(cfg, model, chosen), channels(cfg))
@@ -73,5 +75,6 @@ def plan(cfg: StudyConfig, spectra: dict[str, dict[str, FRF]], model, *,
             model, parameters, measured, objective or cfg.fit.objective,
             {} if objective else cfg.fit.objective_options, weights or cfg.fit.weights,
             linearisation=cfg.model.linearisation,
-            expected_window=cfg.estimate.window if expected else None)))
+            expected_windows={q: cfg.estimate.window for q in welch_quantities(cfg)}
+            if expected else None)))
     return out

@@ -14,7 +14,7 @@ import collections
 import functools
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -135,19 +135,23 @@ def resolve_output(model, quantity: str, kind: str, output: str | None) -> str:
                    f"{{quantity: {quantity}, output: {same[-1]}}}")
 
 
-def _evaluation_groups(measured: Sequence[Measured], softening: bool
+def _evaluation_groups(measured: Sequence[Measured], softening: bool,
+                       windows: Mapping[str, str]
                        ) -> list[tuple[np.ndarray, list[tuple[int, np.ndarray | None]]]]:
     """Targets that share one model evaluation: [(frequencies, [(target, take)])].
 
     ``take`` indexes the target's frequencies in the group's (None: the same grid). With
     softening elements the model parameters depend on a target's session and grid
-    (:meth:`FitProblem.session_frf`), so each (session, grid) is a group of its own;
-    otherwise one group holds every target on the union of the grids.
+    (:meth:`FitProblem.session_frf`), so each (session, grid) is a group of its own.
+    With ``windows`` (FitProblem's ``expected_windows``) a group holds the targets of one
+    grid and one window (or none), since the window's blurring is taken over each
+    target's own lines. Otherwise one group holds every target on the union of the grids.
     """
     groups: dict[tuple, list[int]] = {}
     for i, m in enumerate(measured):
         grid = np.ascontiguousarray(m.frf.freq_hz).tobytes()
-        key = (grid, m.session) if softening else ()
+        key = ((grid, m.session) if softening else ()) + (
+            (grid, windows.get(m.quantity)) if windows else ())
         groups.setdefault(key, []).append(i)
     out = []
     for indices in groups.values():
@@ -204,10 +208,12 @@ class FitProblem:
         "envelope" (``envelope_sets``: a weighted sum over the response envelope, 8 more
         model evaluations per parameter set, about 1.14x the call; closer at strong
         softening).
-    expected_window : None (the model's FRF is compared with the estimate) or a window as
-        scipy names it: the model's expected Welch estimate with that window is compared,
-        at every evaluation (the exact footing of ``diagnose.exact``; Bendat & Piersol 8.5.1). The
-        sign convention is the model's; the channels' skew is applied after the window.
+    expected_windows : {quantity: window as scipy names it} of the targets estimated by
+        Welch's method: for those the model's expected Welch estimate with that window is
+        compared with the estimate, at every evaluation (Bendat & Piersol 8.5.1; the exact
+        footing of ``diagnose.exact``); the others, and every target where it is empty
+        (the default), are compared with the model's FRF. The sign convention is the
+        model's; a channel skew is applied after the window.
 
     A problem does not change after construction (targets a tuple, options read-only),
     so what its first evaluation prepares (``_prepared``) stays valid.
@@ -215,14 +221,15 @@ class FitProblem:
 
     def __init__(self, model, parameters: ParameterSet, measured: Sequence[Measured],
                  objective: str, objective_options: dict | None = None, weights: str = "none",
-                 *, linearisation: str = "gaussian", expected_window: str | None = None):
+                 *, linearisation: str = "gaussian",
+                 expected_windows: Mapping[str, str] | None = None):
         if not measured:
             raise FitError("fit.targets: nothing to fit; name at least one quantity")
         if linearisation not in LINEARISATIONS:
             raise FitError(f"model.linearisation: {linearisation!r} is not one of "
                            f"{', '.join(LINEARISATIONS)}")
         self.linearisation = linearisation
-        self.expected_window = expected_window
+        self.expected_windows = MappingProxyType(dict(expected_windows or {}))
         objectives.get(objective)                   # unknown names: a one-line error
         self.model = model
         self.parameters = parameters
@@ -240,7 +247,8 @@ class FitProblem:
         # softening elements are linearised at each session's own input level
         self.softening = softening_elements(model)
         # the model is evaluated once on the union of the targets' grids
-        self._groups = _evaluation_groups(self.measured, bool(self.softening))
+        self._groups = _evaluation_groups(self.measured, bool(self.softening),
+                                          self.expected_windows)
         self._columns = [model.param_names.index(n) for n in parameters]
         self.skews = _skews(model, self.measured)   # {target: channel delay columns}
         self.n_eval = 0                             # model evaluations (parameter sets)
@@ -254,18 +262,20 @@ class FitProblem:
         are bad fails its own fit, as before, not the planning of every fit."""
         total = objectives.Total(self.objective_name, self.targets, **self.objective_options)
         evaluators = [self._evaluator(freq, sorted({self.measured[i].output
-                                                    for i, _ in members}))
+                                                    for i, _ in members}),
+                                      self.expected_windows.get(
+                                          self.measured[members[0][0]].quantity))
                       for freq, members in self._groups]
         return total, evaluators
 
-    def _evaluator(self, freq: np.ndarray, outputs: list[str]):
-        """The model's FRFs at ``freq`` for a parameter batch; with ``expected_window``,
-        what a Welch estimate with that window expects of them at those lines
+    def _evaluator(self, freq: np.ndarray, outputs: list[str], window: str | None):
+        """The model's FRFs at ``freq`` for a parameter batch; with a ``window``, what a
+        Welch estimate with that window expects of them at those lines
         (:mod:`..spectral.resolution`), from one evaluation on the window's dense grid
         (``FIT_STEP_LINES``: 33 points a line, that many times the cost)."""
-        if self.expected_window is None:
+        if window is None:
             return self.model.evaluator(freq, outputs, singular="nan")
-        window, step = self.expected_window, FIT_STEP_LINES
+        step = FIT_STEP_LINES
         folded, below = folded_grid(freq, window, step)
         evaluate = self.model.evaluator(folded, outputs, singular="nan")
         return lambda P: {k: expected_estimate(unfolded(H, below), freq.size, window, step)

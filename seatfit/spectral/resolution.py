@@ -33,7 +33,7 @@ __all__ = ["spectral_window", "dense_grid", "folded_grid", "unfolded", "expected
 
 SPAN_LINES = 4.0           # offsets over ±4 lines: Hann's main lobe (±2) and side lobes
 STEP_LINES = 0.125         # sampled every 1/8 line
-# a fit's step (FitProblem's expected_window, evaluated at every iteration): 33 offsets,
+# a fit's step (FitProblem's expected_windows, evaluated at every iteration): 33 offsets,
 # not 65. The sum converges fast (|W|² is smooth): on lateral-3dof-B as published
 # (damping ratio 0.1 at 4 Hz) at 0.125, 0.2 and 0.5 Hz lines it is within 3.4e-8 of the
 # 1/16-line sum, relative to the response, where the random error is 1e-3 and more
