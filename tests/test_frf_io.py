@@ -153,7 +153,8 @@ def test_the_window_blurring_is_taken_out_of_an_estimate_not_of_an_imported_frf(
     (``fit.budget.without_blur``): of the study estimated from logs (Hann) the lines
     around the resonance move, by the blurring of a Hann window over the model there;
     of the same FRFs read back from the CSV tables (``kind: frf``, made by an estimator
-    the config does not describe) no line moves."""
+    the config does not describe) no line moves. The exact footing
+    (``plan(expected=True)``) blurs the model of the one the same way, of the other not."""
     from seatfit.fit.budget import resolution_error, without_blur
     from seatfit.fit.plan import plan
     from seatfit.models.mechanism import build
@@ -168,15 +169,23 @@ def test_the_window_blurring_is_taken_out_of_an_estimate_not_of_an_imported_frf(
         if not moves:
             pipeline.estimate(cfg_path)             # the CSV tables read into its store
         spectra = pipeline.read_spectra(cfg.output)
-        units = [(p, p.x0) for _, p in plan(cfg, spectra, model, per="session", starts=fits)]
+        planned = plan(cfg, spectra, model, per="session", starts=fits)
+        units = [(p, p.x0) for _, p in planned]
         judged = without_blur(spectra, units, cfg)
-        for problem, x in units:
+        # the exact footing (FitProblem.expected_windows) puts the same blurring on the
+        # model of an estimate, and none on the model of an imported FRF
+        exact = dict(plan(cfg, spectra, model, per="session", starts=fits, expected=True))
+        for unit, problem in planned:
+            x = problem.x0
             (m,), (blur,) = problem.measured, resolution_error(problem, x, "hann")
             take = np.searchsorted(spectra[m.session]["am"].freq_hz, m.frf.freq_hz)
             change = spectra[m.session]["am"].H[take] - judged[m.session]["am"].H[take]
             assert np.abs(blur).max() > 1e-3 * np.abs(m.frf.H).max()   # a blurring to take
             np.testing.assert_allclose(change, blur if moves else 0.0, rtol=0,
                                        atol=1e-12 * np.abs(m.frf.H).max())
+            (through,), (sharp,) = exact[unit].responses(x[None, :]), problem.responses(x[None, :])
+            np.testing.assert_allclose(through[0] - sharp[0], blur if moves else 0.0, rtol=0,
+                                       atol=1e-6 * np.abs(m.frf.H).max())
 
 
 def test_a_lab_table_in_other_units_and_conventions_reads_as_the_closed_form(tmp_path):
