@@ -5,7 +5,9 @@ start, ``objective(X)`` and ``residuals(X)`` for a batch of parameter sets X of 
 (n_sets, n_vary). One call evaluates the model once for the whole batch (a GA generation
 is one batched eigen-decomposition, not 180 calls) on the union of the targets' frequency
 grids, and each target takes its own frequencies from it; with softening elements, once
-per session and grid (each is linearised at its own input level).
+per session and grid (each is linearised at its own input level). With
+``expected_windows`` the Welch estimates are compared with what the estimator expects of
+the model (its blurring by the window, :mod:`..spectral.resolution`), not with the model.
 """
 
 from __future__ import annotations
@@ -246,7 +248,8 @@ class FitProblem:
             for m in measured)
         # softening elements are linearised at each session's own input level
         self.softening = softening_elements(model)
-        # the model is evaluated once on the union of the targets' grids
+        # the model is evaluated once on the union of the targets' grids (with expected
+        # windows, once per grid and window)
         self._groups = _evaluation_groups(self.measured, bool(self.softening),
                                           self.expected_windows)
         self._columns = [model.param_names.index(n) for n in parameters]
