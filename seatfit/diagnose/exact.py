@@ -66,7 +66,7 @@ def exact_rivals(ctx, cands: list[Candidate]) -> None:
     """Each of :func:`close_rivals` rescored on the exact footing (module docstring), its
     fits replaced by the version that scored best there; then every other credible
     candidate whose ΔBIC (on the judged footing) is within ``EXACT_MARGIN`` of the best
-    rescored one, until none is left. The exact baseline can sit far lower than the
+    credible rescored one, until none is left. The exact baseline can sit far lower than the
     judged one (fore-aft study 27: the links at m2 and m3 fell from -1142 to -1022, an
     attached mass at m2 stood at -1057 judged), so a ΔBIC of one footing is never
     ranked against one of the other where it could matter."""
@@ -83,9 +83,9 @@ def exact_rivals(ctx, cands: list[Candidate]) -> None:
             cand.implausible = implausible(cand.name, cand.at, [f for _, f in cand.pairs],
                                            ctx.spec, ctx.base_start, ctx.band)
             cand.footing = "exact"
-        best = min(c.delta_bic for c in cands if c.footing == "exact")
-        todo = [c for c in credible(cands)
-                if c.footing != "exact" and c.delta_bic < best + EXACT_MARGIN]
+        rescored = [c.delta_bic for c in credible(cands) if c.footing == "exact"]
+        todo = [c for c in credible(cands) if rescored and c.footing != "exact"
+                and c.delta_bic < min(rescored) + EXACT_MARGIN]
 
 
 def _best_version(ctx, cand: Candidate) -> tuple[list, dict]:
