@@ -23,8 +23,9 @@ labelled as the default strategy made it, so only the siblings' optima can mend 
 Study 4 is drawn blurred, as a lab's estimate is: its baseline collapsed m3's spring
 (k3 on its bound; m3 0.1-0.6 kg on 8-74 N/m, truth 8.9 kg on 10 900 N/m), the loss
 factor's local fits from it stay at eta = 0 (ΔBIC +20), and a heavily damped mass at
-the base, three parameters shared, reached the floor and was named, until the degenerate chi-square fit was refitted over
-the whole box first (``baseline.undegenerated``). Study 11 is drawn blurred: its kn
+the base, three parameters shared, reached the floor and was named, until the
+degenerate chi-square fit was refitted over the whole box first
+(``baseline.undegenerated``). Study 11 is drawn blurred: its kn
 comes out 21 % high (20.5 % under the widened budget, within 15 % on the sharp draw), so
 what is checked is the defect: a kn beyond the default range found, and not held at a
 bound.

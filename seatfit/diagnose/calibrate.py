@@ -42,8 +42,8 @@ from ..effects import apply_effects
 from ..fit.metrics import SIGNIFICANT_DBIC
 from ..models.mechanism import build
 from ..spectral.independence import bin_correlation
-from .search import SEARCH_OBJECTIVE, SEARCH_OPTIONS, refit, score_fits
-from .shared import fit_shared
+from .search import refit, score_fits
+from .shared import shared_by_chi2
 
 MIN_REPLICATES = 2             # replicates drawn before a decision may be settled
 REPLICATES = 8                 # at most
@@ -142,10 +142,9 @@ def calibrate(ctx, passing: list) -> Calibration:
                 model_c = build(apply_effects(ctx.spec, [c.effect]))
                 starts = {f.unit: f.values for _, f in c.pairs}
                 if c.shared:            # kept shared on the data: shared here too
-                    pairs, values, _ = fit_shared(
+                    pairs, values, _ = shared_by_chi2(
                         ctx.cfg, rep, model_c, starts, list(c.shared), per=per,
-                        seed=ctx.seed, objective=SEARCH_OBJECTIVE, weights="inverse_variance",
-                        options=SEARCH_OPTIONS)
+                        seed=ctx.seed)
                     bic = score_fits(pairs, len(values)).bic
                 else:
                     bic = score_fits(refit(ctx.cfg, rep, model_c, starts, per=per,

@@ -37,9 +37,8 @@ from ..fit.metrics import SIGNIFICANT_DBIC
 from ..models.mechanism import build
 from .judge import AMBIGUOUS_DBIC, implausible
 from .refine import implausible_fit
-from .search import (SEARCH_OBJECTIVE, SEARCH_OPTIONS, Candidate, added_means, refit,
-                     score_fits)
-from .shared import fit_shared
+from .search import Candidate, added_means, refit, score_fits
+from .shared import shared_by_chi2
 
 # the rivals whose order the first-order footing could have got wrong: up to twice the
 # gap at which both are named (AMBIGUOUS_DBIC); lateral study 27's was 7.0
@@ -98,10 +97,9 @@ def _best_version(ctx, cand: Candidate) -> tuple[list, dict]:
     versions = [(pairs, {})]
     added = [n for n in pairs[0][0].names if n not in ctx.model.param_names]
     if ctx.per == "session" and len(pairs) > 1 and added:
-        shared_pairs, values, edges = fit_shared(
+        shared_pairs, values, edges = shared_by_chi2(
             ctx.cfg, ctx.raw_spectra, model_c, {f.unit: f.values for _, f in pairs}, added,
-            per=ctx.per, seed=ctx.seed, objective=SEARCH_OBJECTIVE,
-            weights="inverse_variance", options=SEARCH_OPTIONS, expected=True)
+            per=ctx.per, seed=ctx.seed, expected=True)
         if edges == 0 and not any(implausible_fit(ctx, cand, f) for _, f in shared_pairs):
             versions.append((shared_pairs, values))
     return min(versions, key=lambda v: score_fits(v[0], len(v[1])).bic)

@@ -25,8 +25,8 @@ from ..fit.verdict import FLOOR_SIGMAS
 from ..models.mechanism import build
 from .judge import AMBIGUOUS_DBIC, at_floor, implausible, reached
 from .search import (Candidate, added_means, better_reference, clipped_start,
-                     judged_reference, score_fits, SEARCH_OBJECTIVE, SEARCH_OPTIONS)
-from .shared import fit_shared, fixed_cfg, worth_sharing
+                     judged_reference, score_fits, SEARCH_OBJECTIVE)
+from .shared import fixed_cfg, shared_by_chi2, worth_sharing
 
 GLOBAL = 4       # candidates refitted by the default global strategy, at most
 
@@ -216,10 +216,9 @@ def _judged(ctx, cand: Candidate, model_c, pairs: list, shared: dict, leader: bo
     if leader and not shared:
         judged = other_sessions(ctx, model_c, judged)
     if shared:                  # its shared values refitted there too, as share fits them
-        refitted, values, edges = fit_shared(
+        refitted, values, edges = shared_by_chi2(
             ctx.cfg, spectra, model_c, {f.unit: {**f.values, **shared} for _, f in judged},
-            list(shared), per=ctx.per, seed=ctx.seed, objective=SEARCH_OBJECTIVE,
-            weights="inverse_variance", options=SEARCH_OPTIONS)
+            list(shared), per=ctx.per, seed=ctx.seed)
         if edges == 0:
             judged, shared = refitted, values
     return judged, shared
@@ -294,10 +293,9 @@ def share(ctx, cand: Candidate, below: float) -> None:
     if not worth_sharing(cand.delta_bic, len(cand.pairs), len(added), n_eff, below):
         return
     model_c = build(apply_effects(ctx.spec, [cand.effect]))
-    pairs, values, edges = fit_shared(ctx.cfg, ctx.spectra, model_c,
-                                      {f.unit: f.values for _, f in cand.pairs}, added,
-                                      per=ctx.per, seed=ctx.seed, objective=SEARCH_OBJECTIVE,
-                                      weights="inverse_variance", options=SEARCH_OPTIONS)
+    pairs, values, edges = shared_by_chi2(ctx.cfg, ctx.spectra, model_c,
+                                          {f.unit: f.values for _, f in cand.pairs}, added,
+                                          per=ctx.per, seed=ctx.seed)
     delta = score_fits(pairs, len(values)).bic - ctx.reference.bic
     if edges == 0 and delta < cand.delta_bic:
         cand.pairs, cand.shared, cand.delta_bic, cand.params = pairs, values, delta, values

@@ -30,7 +30,7 @@ from ..fit.optimizers import gradient
 from ..fit.runner import run_fit
 from ..fit.plan import plan
 from .judge import at_edge
-from .search import clipped_start
+from .search import SEARCH_OBJECTIVE, SEARCH_OPTIONS, clipped_start
 
 
 class SharedProblem:
@@ -144,3 +144,13 @@ def fit_shared(cfg, spectra, model, starts: dict[str, dict], shared: list[str], 
                                      options={"x_start": start, "maxiter": 1}, seed=seed,
                                      rng=rng, unit=unit)))
     return out, values, edges
+
+
+def shared_by_chi2(cfg, spectra, model, starts: dict[str, dict], shared: list[str], *,
+                   per: str, seed: int, expected: bool = False
+                   ) -> tuple[list[tuple], dict[str, float], float]:
+    """:func:`fit_shared` by the search's chi-square (SEARCH_OBJECTIVE, inverse-variance
+    weights, SEARCH_OPTIONS): how every stage of a diagnosis shares a candidate."""
+    return fit_shared(cfg, spectra, model, starts, shared, per=per, seed=seed,
+                      objective=SEARCH_OBJECTIVE, weights="inverse_variance",
+                      options=SEARCH_OPTIONS, expected=expected)
